@@ -3,14 +3,18 @@
 Usage::
 
     export NUMBA_CACHE_DIR="$PWD/.numba_cache"
-    python -m sandsim.bench slug [--repeats 5] [--json out.json]
-    python -m sandsim.bench charge [--repeats 3] [--json out.json]
+    python -m sandsim.bench slug [--mesh paper|default] [--repeats 5] [--json out.json]
+    python -m sandsim.bench charge [--mesh paper|default] [--repeats 3] [--json out.json]
 
 ``slug`` times the twelve section 4 reference cases (ρ̄_init ∈ {0.1, 0.6} ×
-e ∈ {0.9, 0.01} × v0 ∈ {100, 500, 1000} m s-1, 120 elements, the library's
-default settings).  ``charge`` times the section 5 charges (shells bare, dry
-and wet at the library's default settings); it is offered only when this
-installation has :func:`sandsim.run_charge`.
+e ∈ {0.9, 0.01} × v0 ∈ {100, 500, 1000} m s-1).  ``charge`` times the
+section 5 charges (shells bare, dry and wet); it is offered only when this
+installation has :func:`sandsim.run_charge`.  ``--mesh paper`` (the default)
+runs the paper's meshes, on which the speed targets are stated: slug 120
+elements at CFL 0.5; charges 100 gas + 400 sand elements, bare 1 mm air, merge
+floor 2e-8 s.  ``--mesh default`` runs the library defaults, which the
+work-precision study chose for 1 % accuracy (slug 240 elements at CFL 0.25;
+dry/wet 100 + 800; bare 300 gas + 0.55 mm air).
 
 Procedure: one warm-up call first, timed and reported separately (it includes
 the numba JIT compilation, or loading the compiled code from the cache), then
@@ -35,6 +39,7 @@ is printed with it.
 import argparse
 import itertools
 import json
+import math
 import os
 import platform
 import statistics
@@ -44,7 +49,8 @@ import time
 SLUG_RHO_INIT = (0.1, 0.6)
 SLUG_E = (0.9, 0.01)
 SLUG_V0 = (100.0, 500.0, 1000.0)
-SLUG_N_ELEMENTS = 120
+SLUG_N_ELEMENTS = 120  # the paper's mesh (PAPER_N_ELEMENTS)
+SLUG_PAPER_CFL = 0.5
 CHARGE_SHELLS = ("bare", "dry", "wet")
 MIN_REPEATS = 3
 
@@ -74,17 +80,37 @@ def machine_info():
     )
 
 
-def slug_cases():
-    """The twelve section 4 reference cases as (label, kwargs)."""
+def slug_cases(mesh="paper"):
+    """The twelve section 4 reference cases as (label, kwargs); ``mesh``: "paper" or "default"."""
     cases = []
     for rho_init, e, v0 in itertools.product(SLUG_RHO_INIT, SLUG_E, SLUG_V0):
         label = f"rho_init={rho_init:g} e={e:g} v0={v0:g}"
-        cases.append((label, dict(rho_init=rho_init, e=e, v0=v0, n_elements=SLUG_N_ELEMENTS)))
+        kwargs = dict(rho_init=rho_init, e=e, v0=v0)
+        if mesh == "paper":
+            kwargs.update(n_elements=SLUG_N_ELEMENTS, cfl=SLUG_PAPER_CFL)
+        cases.append((label, kwargs))
     return cases
 
 
-def charge_cases():
-    return [(f"shell={shell}", dict(shell=shell)) for shell in CHARGE_SHELLS]
+def charge_cases(mesh="paper"):
+    """(label, kwargs) of the three shells; ``mesh``: "paper" (100 + 400, 1 mm air) or "default"."""
+    cases = []
+    for shell in CHARGE_SHELLS:
+        kwargs = dict(shell=shell)
+        if mesh == "paper":
+            from .scenes import charge
+            from .solver.integrate import SolverSettings
+
+            kwargs.update(n_elements_gas=charge.PAPER_N_ELEMENTS_GAS, settings=SolverSettings(merge_dt=charge.PAPER_MERGE_DT))
+            if shell == "bare":
+                r_charge = charge.charge_radius(charge.CHARGE_MASS, charge.TNT_SECTION5.density)
+                r_far = r_charge + charge.SHELL_THICKNESS + max(charge.DEFAULT_STANDOFFS)
+                r_outer = r_far + max(0.6, 0.6 * r_far)
+                kwargs["n_elements_air"] = int(math.ceil((r_outer - r_charge) / charge.PAPER_AIR_SPACING - 1e-9))
+            else:
+                kwargs["n_elements_sand"] = charge.PAPER_N_ELEMENTS_SAND
+        cases.append((f"shell={shell}", kwargs))
+    return cases
 
 
 def element_count(ds):
@@ -190,6 +216,8 @@ def main(argv=None):
         epilog="Set NUMBA_CACHE_DIR to a writable folder so that compiled kernels are reused.",
     )
     parser.add_argument("scene", choices=("slug", "charge"), help="which reference set to time")
+    parser.add_argument("--mesh", choices=("paper", "default"), default="paper",
+                        help="the paper's meshes (where the speed targets are stated; default) or the library defaults")
     parser.add_argument("--repeats", type=int, default=None,
                         help=f"warm repeats per case, >= {MIN_REPEATS} (default: 5 for slug, 3 for charge)")
     parser.add_argument("--json", metavar="PATH", default=None, help="also write all timings to this JSON file")
@@ -201,22 +229,23 @@ def main(argv=None):
     if args.scene == "slug":
         from .scenes.slug import run_slug as run
 
-        cases = slug_cases()
+        cases = slug_cases(args.mesh)
     else:
         run = load_run_charge()
         if run is None:
             print("python -m sandsim.bench: error: the charge scene (sandsim.run_charge) is not available "
                   "in this installation", file=sys.stderr)
             return 1
-        cases = charge_cases()
+        cases = charge_cases(args.mesh)
 
     machine = machine_info()
-    print(f"sandsim bench {args.scene}: {len(cases)} cases, 1 warm-up call + {repeats} warm repeats each", flush=True)
+    print(f"sandsim bench {args.scene} ({args.mesh} meshes): {len(cases)} cases, 1 warm-up call + {repeats} warm "
+          "repeats each", flush=True)
     results = bench(run, cases, repeats)
     summary = summarise(results)
     print_table(results, summary, machine)
     if args.json:
-        doc = dict(scene=args.scene, machine=machine, summary=summary, **results)
+        doc = dict(scene=args.scene, mesh=args.mesh, machine=machine, summary=summary, **results)
         with open(args.json, "w") as fh:
             json.dump(doc, fh, indent=2, default=str)
         print(f"timings written to {args.json}")

@@ -79,7 +79,8 @@ def build_parser():
                     "and write p_target(time), I_ratio, p_plateau, t_pulse, profiles and diagnostics "
                     "to a netCDF file.  Sand defaults are the paper's section 4 values "
                     "(D = 200 um, rho = 2700 kg m-3, rho_crit = 0.65, alpha = 0.1, beta = 0.3, "
-                    "kappa = 1.7 GPa, m = 8 kg m-2, 120 elements, no artificial viscosity).  SI units."),
+                    "kappa = 1.7 GPa, m = 8 kg m-2, no artificial viscosity); the mesh defaults to 240 elements "
+                    "at CFL 0.25, chosen by the work-precision study for 1 % accuracy (the paper used 120).  SI units."),
         epilog="example:\n  sandsim slug --rho-init 0.6 --e 0.01 --v0 500 --out slug.nc",
     )
     slug.add_argument("--rho-init", type=float, default=0.1, metavar="R",
@@ -89,8 +90,8 @@ def build_parser():
     slug.add_argument("--v0", type=float, default=500.0, metavar="V",
                       help="impact speed v0 [m s-1], > 0 (default: 500)")
     slug.add_argument("--out", required=True, metavar="PATH", help="output netCDF file (written atomically)")
-    slug.add_argument("--n-elements", type=int, default=None, metavar="N", help="number of elements (default: 120)")
-    slug.add_argument("--cfl", type=float, default=None, metavar="C", help="CFL safety factor in (0, 1] (default: 0.5)")
+    slug.add_argument("--n-elements", type=int, default=None, metavar="N", help="number of elements (default: 240; paper: 120)")
+    slug.add_argument("--cfl", type=float, default=None, metavar="C", help="CFL safety factor in (0, 1] (default: 0.25)")
     slug.add_argument("--mass-per-area", type=float, default=None, metavar="M",
                       help="slug mass per area m [kg m-2] (default: 8)")
     slug.add_argument("--kappa", type=float, default=None, metavar="K",
@@ -112,7 +113,8 @@ def build_parser():
         description=_wrap("Run the section 5 spherical charge (0.454 kg TNT; bare in air, or in a 12 cm shell of "
                     "dry or water-saturated sand) with pressure gauges at stand-offs s measured from the "
                     "surface of the undeformed shell, and write the results to a netCDF file.  Options "
-                    "left out take the library's defaults (the paper's section 5 values).  SI units."),
+                    "left out take the library's defaults (the paper's section 5 values; meshes chosen by the "
+                    "work-precision study for 1 % accuracy).  SI units."),
         epilog="example:\n  sandsim charge --shell wet --standoff 0.1 0.3 0.9 --out wet.nc",
     )
     charge.add_argument("--shell", choices=("bare", "dry", "wet"), required=True, help="charge surround")
@@ -120,9 +122,9 @@ def build_parser():
                         help="gauge stand-offs s [m] from the undeformed shell surface (default: the library's)")
     charge.add_argument("--out", required=True, metavar="PATH", help="output netCDF file (written atomically)")
     charge.add_argument("--n-elements-gas", type=int, default=None, metavar="N",
-                        help="elements in the detonation products (paper: 100)")
+                        help="elements in the detonation products (default: 100 dry/wet, 300 bare; paper: 100)")
     charge.add_argument("--n-elements-sand", type=int, default=None, metavar="N",
-                        help="elements in the sand shell (paper: 400)")
+                        help="elements in the sand shell (default: 800; paper: 400)")
     charge.add_argument("--gamma", type=float, default=None, metavar="G",
                         help="ratio of specific heats of the detonation products [1] (default: 1.4)")
     charge.add_argument("--rho-init", type=float, default=None, metavar="R",

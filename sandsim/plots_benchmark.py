@@ -192,7 +192,15 @@ def work_precision_worst(ds):
         kd = int(ds.default_level.sel(family=fam))
         ax.plot(float(ds.wall_time.sel(family=fam, option="default").values[kd]),
                 max(float(ds.max_rel_error.sel(family=fam, option="default").values[kd]), ERROR_FLOOR),
-                marker="s", ms=10, mfc="none", mec="k", ls="none")
+                marker="D", ms=8, mfc="none", mec="0.45", ls="none")
+        if "candidate" in ds.dims:
+            mine = ds.candidate_family.values == fam
+            other = mine & (ds.candidate_is_library_default.values == 0)
+            lib = mine & (ds.candidate_is_library_default.values == 1)
+            ax.plot(ds.candidate_wall_time.values[other], _floor(ds.candidate_max_rel_error.values[other]),
+                    marker="x", ms=6, color="0.3", ls="none")
+            ax.plot(ds.candidate_wall_time.values[lib], _floor(ds.candidate_max_rel_error.values[lib]),
+                    marker="s", ms=10, mfc="none", mec="k", mew=1.5, ls="none")
         if "chosen_option" in ds:
             c = ds.sel(family=fam)
             n_el = float(c.chosen_n_elements)
@@ -211,7 +219,9 @@ def work_precision_worst(ds):
     for ax in spare:
         ax.axis("off")
     handles = [Line2D([], [], color=colors[o], marker="o", lw=1.4, label=o) for o in ds.option.values.astype(str)]
-    handles += [Line2D([], [], marker="s", ms=10, mfc="none", mec="k", ls="none", label="library default"),
+    handles += [Line2D([], [], marker="D", ms=8, mfc="none", mec="0.45", ls="none", label="paper mesh (scale 1)"),
+                Line2D([], [], marker="x", ms=6, color="0.3", ls="none", label="candidate mesh off the ladder"),
+                Line2D([], [], marker="s", ms=10, mfc="none", mec="k", mew=1.5, ls="none", label="library defaults"),
                 Line2D([], [], marker="*", ms=14, color="gold", mec="k", ls="none", label="chosen (cheapest within tol.)")]
     spare[0].legend(handles=handles, loc="center", fontsize=8, frameon=False, title="option set", title_fontsize=8)
     fig.suptitle(f"Worst error over each family's trusted QoIs vs wall time (dashed: {tol:.0%}); square: library "

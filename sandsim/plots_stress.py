@@ -113,8 +113,9 @@ def stress_matrix(ds, width=None):
     foot_ax.axis("off")
     foot_ax.legend(handles=handles, loc="upper right", ncol=3, fontsize=7.5, frameon=False)
     foot = ["ΔE: energy_balance_error (fraction of the initial energy). One-at-a-time sweeps around each "
-            "scene's defaults (slug ρ̄_init=0.1, e=0.9, v0=500 m/s, 120 elements, CFL 0.5; charges as in §5);",
-            "factors multiply the default κ, D or element counts. Wall-clock guard per cell: "
+            "paper-mesh baseline (slug ρ̄_init=0.1, e=0.9, v0=500 m/s, 120 elements, CFL 0.5; charges 100 gas + "
+            "400 sand or 1 mm air, merge floor 2e-8 s);",
+            "factors multiply the baseline κ, D or element counts. Wall-clock guard per cell: "
             f"{_guard(ds)}."]
     for k, i in enumerate(corners, 1):
         foot.append(f"C{k} ({ds.scene.values[i]}): {ds.label.values[i]} — {ds.run_kwargs.values[i]}")

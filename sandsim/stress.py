@@ -75,11 +75,15 @@ DEFAULT_WORKERS = 2
 
 SCENES = ("slug", "dry", "wet", "bare")
 
-# baselines: the library defaults of each scene
+# baselines: the paper's meshes (slug 120 elements at CFL 0.5; charges 100 gas +
+# 400 sand elements or ~1 mm air, merge floor 2e-8 s), which are cheaper than the
+# library defaults (240 / CFL 0.25; 100 + 800, bare 300 + 0.55 mm) and lie inside
+# the n_elements / n_factor axes that sweep the mesh anyway
 SLUG_BASE = dict(rho_init=0.1, e=0.9, v0=500.0)
 SLUG_KAPPA = 1.7e9
 SLUG_DIAMETER = 200e-6
 SLUG_N_ELEMENTS = 120
+SLUG_CFL = 0.5
 CHARGE_KAPPA = dict(dry=1.7e9, wet=10.7e9)
 CHARGE_DIAMETER = 200e-6
 CHARGE_N_GAS = 100
@@ -211,36 +215,55 @@ def _fmt(value):
 
 
 def _default_air_elements():
-    """The bare scene's default air element count (~1 mm spacing), as run_charge computes it."""
-    from .scenes.charge import CHARGE_MASS, DEFAULT_STANDOFFS, SHELL_THICKNESS, charge_radius
+    """The bare scene's air element count at the paper-mesh baseline (1 mm spacing)."""
+    from .scenes.charge import CHARGE_MASS, DEFAULT_STANDOFFS, PAPER_AIR_SPACING, SHELL_THICKNESS, charge_radius
     from .materials.presets import TNT_SECTION5
 
     r_charge = charge_radius(CHARGE_MASS, TNT_SECTION5.density)
     r_far = r_charge + SHELL_THICKNESS + max(DEFAULT_STANDOFFS)
     r_outer = r_far + max(0.6, 0.6 * r_far)
-    return int(math.ceil((r_outer - r_charge) / 1.0e-3))
+    return int(math.ceil((r_outer - r_charge) / PAPER_AIR_SPACING))
 
 
 def cell_kwargs(scene, settings):
-    """Translate a cell's settings into keyword arguments of run_slug / run_charge."""
+    """Translate a cell's settings into keyword arguments of run_slug / run_charge.
+
+    Settings a cell does not name take the paper-mesh baseline (module constants).
+    """
+    from .scenes.charge import PAPER_MERGE_DT
+
     kw = {}
+    n_factor = 1.0
     for name, value in settings.items():
         if name == "kappa_factor":
             kw["kappa"] = value * (SLUG_KAPPA if scene == "slug" else CHARGE_KAPPA[scene])
         elif name == "diameter_factor":
             kw["diameter"] = value * (SLUG_DIAMETER if scene == "slug" else CHARGE_DIAMETER)
         elif name == "n_factor":
-            kw["n_elements_gas"] = max(2, int(round(value * CHARGE_N_GAS)))
-            if scene == "bare":
-                kw["n_elements_air"] = max(2, int(round(value * _default_air_elements())))
-            else:
-                kw["n_elements_sand"] = max(2, int(round(value * CHARGE_N_SAND)))
+            n_factor = float(value)
         elif name == "n_elements":
             kw["n_elements"] = int(value)
         else:
             kw[name] = float(value)
     if scene == "slug":
-        kw = {**SLUG_BASE, **kw}
+        return {**SLUG_BASE, "n_elements": SLUG_N_ELEMENTS, "cfl": SLUG_CFL, **kw}
+    kw["n_elements_gas"] = max(2, int(round(n_factor * CHARGE_N_GAS)))
+    if scene == "bare":
+        kw["n_elements_air"] = max(2, int(round(n_factor * _default_air_elements())))
+    else:
+        kw["n_elements_sand"] = max(2, int(round(n_factor * CHARGE_N_SAND)))
+    # the floor scales with the mesh as in run_charge: finer mesh, lower floor
+    kw["merge_dt"] = PAPER_MERGE_DT / n_factor
+    return kw
+
+
+def scene_kwargs(kw):
+    """``cell_kwargs`` (JSON-serialisable) as the scene call takes them (merge_dt into SolverSettings)."""
+    from .solver.integrate import SolverSettings
+
+    kw = dict(kw)
+    if "merge_dt" in kw:
+        kw["settings"] = SolverSettings(merge_dt=kw.pop("merge_dt"))
     return kw
 
 
@@ -361,7 +384,7 @@ def run_cell(scene, settings):
     """Run one cell in this process and classify it; returns a plain dict (picklable)."""
     import sandsim
 
-    kw = cell_kwargs(scene, settings)
+    kw = scene_kwargs(cell_kwargs(scene, settings))
     out = dict(status=FAIL, reason="", message="", energy_error=float("nan"), momentum_error=float("nan"),
                mass_error=float("nan"), i_ratio=float("nan"), n_steps=-1, wall_time=float("nan"), n_warnings=0)
     start = time.perf_counter()

@@ -13,9 +13,10 @@ Seven *families* (:func:`study_families`): the loose slug (ρ̄_init = 0.1,
 e = 0.9, v0 = 500 m s-1), the dense slug (0.6, 0.01, 500), the dry, wet and
 bare charges (all stand-offs of :data:`STANDOFFS` from one run) and the Sod and
 Noh problems for the gas solver.  Each family is run on a *ladder* of levels
-that double the element count, ``scale = 2**k`` times the library default
-(slug: ``n_elements``; charges: ``n_elements_gas`` with ``n_elements_sand``,
-or with ``n_elements_air`` for the bare charge; Sod/Noh: ``n_elements``),
+that double the element count, ``scale = 2**k`` times the paper's mesh
+(slug: 120 ``n_elements``; charges: 100 ``n_elements_gas`` with 400
+``n_elements_sand``, or with ~1 mm air elements for the bare charge; Sod/Noh:
+the library's 200 ``n_elements``),
 for several *option sets* (:class:`OptionSet`) that trade speed for accuracy:
 the CFL number, the artificial-viscosity coefficients, the merge floor
 ``merge_dt`` and the implicit Bagnold update.  Options that cost much more
@@ -48,6 +49,17 @@ numerical solution need not converge to.  A QoI is *trusted* (used by
 finest levels agree within the tolerance; the others (a divergent impact
 peak, near-zero static pressures that are gauge noise) are reported, never
 hidden.
+
+Defaults
+--------
+:func:`run_default_candidates` runs the library defaults of each family and,
+in the full study, a few meshes off the ladder (charges: the gas and the
+sand/air refined separately, with their merge floors), and measures their
+errors against the ladder's references.  :func:`choose_defaults` picks the
+cheapest case, ladder or candidate, with every trusted QoI within the
+tolerance; the library defaults (``DEFAULT_N_ELEMENTS``/``DEFAULT_CFL`` of
+the slug, ``DEFAULT_MESH`` of the charges) are that choice, and the study
+reports their measured error and time.
 
 Skips
 -----
@@ -96,6 +108,7 @@ __all__ = [
     "run_ladders",
     "choose_defaults",
     "run_skip_study",
+    "run_default_candidates",
     "run_study",
     "work_precision_table",
     "orders_table",
@@ -179,7 +192,7 @@ class OptionSet:
     name : short label (the ``option`` coordinate)
     description : what it changes
     cfl : CFL number; implicit_bagnold : slug velocity update
-    merge_dt : merge floor [s] of the charges (None: the library default ``DEFAULT_MERGE_DT``)
+    merge_dt : merge floor [s] of the charges (None: ``PAPER_MERGE_DT``, the floor at the paper mesh)
     merge_rule : "scaled" divides merge_dt by the level scale, so that the floor
         keeps its ratio to the elements' stable step as the mesh is refined (a
         consistent refinement); "fixed" keeps it at every level (what raising
@@ -215,12 +228,13 @@ class OptionSet:
 
 @dataclass(frozen=True)
 class Family:
-    """A scene and its parameters, run on a ladder of ``scales`` × the default elements.
+    """A scene and its parameters, run on a ladder of ``scales`` × the paper's elements.
 
     kind : "slug", "charge" or "gas"; params : scene keyword arguments (slug:
     rho_init, e, v0; charge: shell; gas: problem = "sod" | "noh");
     scales : element-count factors of the levels (doubling); default_scale : the
-    library default level; options : the option sets (the first is the default);
+    paper-mesh level (scale 1); options : the option sets (the first is the
+    library's solver settings);
     analytic : compare with Appendix C (the loose slug, where its shock model holds).
     """
 
@@ -252,15 +266,15 @@ def study_families(quick=False):
 
     Full study (``quick=False``), chosen to fit ≈ 15 min on a 2-core machine:
 
-    * slugs: 30 → 960 elements (scales 1/4 … 8 of the default 120), options
-      default (CFL 0.5, implicit Bagnold), CFL 0.25, CFL 0.9 and the explicit
-      Bagnold update.  The explicit update costs O(n²) steps in the loose slug
+    * slugs: 30 → 960 elements (scales 1/4 … 8 of the paper's 120), options
+      default (the library's CFL 0.25, implicit Bagnold), CFL 0.5, CFL 0.9 and
+      the explicit Bagnold update.  The explicit update costs O(n²) steps in the loose slug
       (480 elements: ≈ 1.4 million steps, ≈ 30 s a run), so there it stops at
       240 elements.
-    * charges: scales 1/4 … 4 of the defaults (gas 25 → 400; sand 100 → 1600;
+    * charges: scales 1/4 … 4 of the paper's mesh (gas 25 → 400; sand 100 → 1600;
       bare air ≈ 414 → 6628, i.e. 4 mm → 0.25 mm spacing).  The default option
-      is the library's settings (CFL 0.5, viscosity (0.2, 2.0), merge_dt 2e-8 s)
-      at scale 1 with the merge floor scaled as 1/scale (8e-8 … 5e-9 s): a fixed
+      is the library's settings (CFL 0.5, viscosity (0.2, 2.0)) with the merge
+      floor 2e-8 s at scale 1 scaled as 1/scale (8e-8 … 5e-9 s): a fixed
       floor stops being a refinement once CFL × the elements' stable step falls
       below it (wet sand at scale 4: 1.6e-8 s < 2e-8 s, so every sand element is
       merged at once), and the ladder would converge to a merge-limited answer.
@@ -273,11 +287,11 @@ def study_families(quick=False):
       options default, CFL 0.25, CFL 0.9, viscosity (0.1, 1.0).
 
     Quick mode (CI): three levels per family (the minimum for a Richardson
-    estimate), the finest being the library default, and two or three option
+    estimate), the finest being the paper's mesh, and two or three option
     sets per family.
     """
     from .scenes.charge import CHARGE_GAS_VISCOSITY
-    from .scenes.slug import DEFAULT_N_ELEMENTS
+    from .scenes.slug import PAPER_N_ELEMENTS
 
     gas_visc = CHARGE_GAS_VISCOSITY
     low_visc = (0.5 * gas_visc.linear, 0.5 * gas_visc.quadratic)
@@ -286,7 +300,7 @@ def study_families(quick=False):
         slug_scales = (0.25, 0.5, 1.0)
         charge_scales = (0.25, 0.5, 1.0)
         gas_scales = (0.25, 0.5, 1.0)
-        slug_opts = (OptionSet("default", default_desc), OptionSet("cfl_0.9", "CFL 0.9", cfl=0.9),
+        slug_opts = (OptionSet("default", "library defaults (CFL 0.25)"), OptionSet("cfl_0.9", "CFL 0.9", cfl=0.9),
                      OptionSet("explicit_bagnold", "explicit Bagnold update", implicit_bagnold=False))
         sand_opts = (OptionSet("default", "charges: merge_dt scaled 1/scale (the library value at scale 1)"),
                      OptionSet("merge_5e-8", "fixed merge_dt 5e-8 s", merge_dt=5e-8, merge_rule="fixed"))
@@ -300,8 +314,10 @@ def study_families(quick=False):
         common = lambda top: (OptionSet("cfl_0.25", "CFL 0.25", cfl=0.25, max_scale=top),
                               OptionSet("cfl_0.9", "CFL 0.9", cfl=0.9, max_scale=top))
         explicit = "explicit Bagnold update (loose slug: O(n^2) steps, to 240 elements)"
-        slug_opts = (OptionSet("default", default_desc),) + common(None) + (
-            OptionSet("explicit_bagnold", explicit, implicit_bagnold=False),)
+        slug_opts = (OptionSet("default", "library defaults (CFL 0.25)"),
+                     OptionSet("cfl_0.5", "CFL 0.5 (the paper-mesh setting)", cfl=0.5),
+                     OptionSet("cfl_0.9", "CFL 0.9", cfl=0.9),
+                     OptionSet("explicit_bagnold", explicit, implicit_bagnold=False))
         loose_opts = slug_opts[:-1] + (OptionSet("explicit_bagnold", explicit, implicit_bagnold=False, max_scale=2.0),)
         visc = OptionSet("viscosity_low", f"artificial viscosity ({low_visc[0]:g}, {low_visc[1]:g})",
                          viscosity=low_visc, max_scale=2.0)
@@ -315,12 +331,12 @@ def study_families(quick=False):
         )
         gas_opts = (OptionSet("default", default_desc),) + common(None) + (
             OptionSet("viscosity_low", f"artificial viscosity ({low_visc[0]:g}, {low_visc[1]:g})", viscosity=low_visc),)
-    n_slug = DEFAULT_N_ELEMENTS
+    n_slug = PAPER_N_ELEMENTS
     return (
         Family("loose_slug", "slug", dict(rho_init=0.1, e=0.9, v0=500.0), slug_scales, loose_opts,
-               description=f"slug rho_init=0.1, e=0.9, v0=500 m/s (default {n_slug} elements)", analytic=True),
+               description=f"slug rho_init=0.1, e=0.9, v0=500 m/s (scale 1: {n_slug} elements)", analytic=True),
         Family("dense_slug", "slug", dict(rho_init=0.6, e=0.01, v0=500.0), slug_scales, slug_opts,
-               description=f"slug rho_init=0.6, e=0.01, v0=500 m/s (default {n_slug} elements)"),
+               description=f"slug rho_init=0.6, e=0.01, v0=500 m/s (scale 1: {n_slug} elements)"),
         Family("dry", "charge", dict(shell="dry"), charge_scales, sand_opts, description="dry sand shell"),
         Family("wet", "charge", dict(shell="wet"), charge_scales, sand_opts, description="wet sand shell"),
         Family("bare", "charge", dict(shell="bare"), charge_scales, bare_opts, description="bare charge in air"),
@@ -486,22 +502,27 @@ def gas_density_error(problem, x, rho, t_end):
 
 
 class BaseSizes:
-    """Library-default element counts of each family (read from the scene signatures)."""
+    """Element counts of each family at ladder scale 1: the paper's meshes (scene constants).
+
+    The ladder is anchored there, not at the library defaults, so that the
+    defaults can be chosen from it without moving it.
+    """
 
     def __init__(self):
         from .scenes import charge, gas_verification, slug
 
-        self.slug = slug.DEFAULT_N_ELEMENTS
-        self.gas = _default(charge.run_charge, "n_elements_gas")
-        self.sand = _default(charge.run_charge, "n_elements_sand")
+        self.slug = slug.PAPER_N_ELEMENTS
+        self.gas = charge.PAPER_N_ELEMENTS_GAS
+        self.sand = charge.PAPER_N_ELEMENTS_SAND
         self.sod = _default(gas_verification.run_sod, "n_elements")
         self.noh = _default(gas_verification.run_noh, "n_elements")
         self._air = {}
         self._air_geometry = {}
 
     def air(self, standoffs=STANDOFFS):
-        """Default air elements of the bare charge (≈1 mm spacing) for ``standoffs``, read from the
-        mesh ``run_charge`` builds; the scene is stopped before its first step (:func:`mesh_of`).
+        """Air elements of the bare charge at the paper spacing (``PAPER_AIR_SPACING``, 1 mm) for
+        ``standoffs``, over the air extent ``run_charge`` builds (stopped before its first step,
+        :func:`mesh_of`).
         """
         key = tuple(float(s) for s in standoffs)
         if key not in self._air:
@@ -510,9 +531,10 @@ class BaseSizes:
             problem = mesh_of(charge, lambda: charge.run_charge("bare", standoffs=list(key), n_snapshots=0))
             a = problem.arrays
             first, last = int(a["body_first_el"][1]), int(a["body_last_el"][1])
-            self._air[key] = last - first + 1
             x_air = a["x"][a["el_left"][first]: a["el_left"][last] + 2]
-            self._air_geometry[key] = dict(r_charge=float(x_air[0]), r_outer=float(x_air[-1]),
+            r_charge, r_outer = float(x_air[0]), float(x_air[-1])
+            self._air[key] = int(math.ceil((r_outer - r_charge) / charge.PAPER_AIR_SPACING - 1e-9))
+            self._air_geometry[key] = dict(r_charge=r_charge, r_outer=r_outer,
                                            shell_thickness=_default(charge.run_charge, "shell_thickness"))
         return self._air[key]
 
@@ -528,16 +550,17 @@ def _scaled(n, scale):
 
 def case_kwargs(family, option, scale, sizes):
     """Keyword arguments of the scene call for ``family`` at level ``scale`` with ``option``."""
-    from .scenes.charge import CHARGE_GAS_VISCOSITY, CHARGE_SAND_VISCOSITY, DEFAULT_MERGE_DT
+    from .scenes.charge import CHARGE_GAS_VISCOSITY, CHARGE_SAND_VISCOSITY, PAPER_MERGE_DT
+    from .scenes.slug import DEFAULT_CFL
 
     if family.kind == "slug":
         kw = dict(family.params, n_elements=_scaled(sizes.slug, scale), record_profiles=False,
-                  settings=option.settings(SolverSettings()))
+                  settings=option.settings(SolverSettings(cfl=DEFAULT_CFL)))
         return kw
     if family.kind == "charge":
         kw = dict(family.params, standoffs=STANDOFFS, n_elements_gas=_scaled(sizes.gas, scale), n_snapshots=0,
                   settings=option.settings(SolverSettings(merge_dt=option.charge_merge_dt(scale / family.default_scale,
-                                                                                           DEFAULT_MERGE_DT))))
+                                                                                           PAPER_MERGE_DT))))
         if family.params["shell"] == "bare":
             kw["n_elements_air"] = _scaled(sizes.air(), scale)
         else:
@@ -924,21 +947,26 @@ def ladder_dataset(families, raw, tolerance=DEFAULT_TOLERANCE, repeats=3):
 
 
 def choose_defaults(ds, tolerance=None):
-    """For each family, the cheapest (option, level) whose every trusted QoI is within ``tolerance``.
+    """For each family, the cheapest case whose every trusted QoI is within ``tolerance``.
 
-    A case qualifies when its largest relative error over the trusted QoIs is
-    within the tolerance *and stays so at every finer level of the same option
+    The cases are the ladder's (option, level) pairs and, where the dataset
+    has them, the candidates of :func:`run_default_candidates`.  A ladder case
+    qualifies when its largest relative error over the trusted QoIs is within
+    the tolerance *and stays so at every finer level of the same option
     set*: an option whose error grows under refinement (a coarse mesh that
     is accurate by a cancellation of errors) is not a setting to rely on.
-    Cost is the median warm wall time.  Returns a dataset on ``family`` with
-    the choice, its error, time, CFL and merge floor, and the library
-    default's error and time for comparison.  Where no case qualifies,
+    A candidate qualifies by its own error.  Cost is the median warm wall
+    time.  Returns a dataset on ``family`` with the choice, its error, time,
+    CFL and merge floor, and the library defaults' error and time (the
+    ``library_defaults`` candidate; without candidates, the ladder's default
+    option at the paper-mesh level).  Where no case qualifies,
     ``chosen_within_tolerance`` is 0 and the most accurate case is reported.
     """
     tolerance = ds.attrs.get("tolerance", DEFAULT_TOLERANCE) if tolerance is None else tolerance
     fams = ds.family.values
     out = {k: [] for k in ("option", "level", "n_elements", "wall_time", "max_rel_error", "within", "default_wall_time",
-                           "default_max_rel_error", "n_untrusted", "speedup", "cfl", "merge_dt")}
+                           "default_max_rel_error", "default_within", "n_untrusted", "speedup", "cfl", "merge_dt")}
+    has_candidates = "candidate" in ds.dims
     for f in fams:
         err = ds.max_rel_error.sel(family=f).values  # option, level
         wall = ds.wall_time.sel(family=f).values
@@ -946,34 +974,54 @@ def choose_defaults(ds, tolerance=None):
         within = ran & (err <= tolerance)
         # within the tolerance here and at every finer level run with the same option
         ok = within & np.flip(np.cumprod(np.flip(within | ~ran, axis=1), axis=1), axis=1).astype(bool)
-        if np.any(ok):
-            idx = np.unravel_index(np.argmin(np.where(ok, wall, np.inf)), wall.shape)
-            within_flag = 1
+        # (name, level, n_elements, cfl, merge_dt, wall, error, qualifies) of every case
+        cases = []
+        for j, k in zip(*np.nonzero(ran)):
+            cases.append((str(ds.option.values[j]), int(k), float(ds.n_elements.sel(family=f).values[j, k]),
+                          float(ds.cfl.sel(family=f).values[j, k]) if "cfl" in ds else math.nan,
+                          float(ds.merge_dt.sel(family=f).values[j, k]) if "merge_dt" in ds else math.nan,
+                          float(wall[j, k]), float(err[j, k]), bool(ok[j, k])))
+        library = None
+        if has_candidates:
+            for i in np.nonzero(ds.candidate_family.values == f)[0]:
+                e, t = float(ds.candidate_max_rel_error.values[i]), float(ds.candidate_wall_time.values[i])
+                if not (np.isfinite(e) and np.isfinite(t)):
+                    continue
+                case = (str(ds.candidate.values[i]).split(":", 1)[1], -1, float(ds.candidate_n_elements.values[i]),
+                        float(ds.candidate_cfl.values[i]), float(ds.candidate_merge_dt.values[i]), t, e, e <= tolerance)
+                cases.append(case)
+                if int(ds.candidate_is_library_default.values[i]):
+                    library = case
+        if library is None:
+            kd = int(ds.default_level.sel(family=f))
+            jd = list(ds.option.values).index("default")
+            library = ("default", kd, math.nan, math.nan, math.nan, float(wall[jd, kd]), float(err[jd, kd]),
+                       bool(err[jd, kd] <= tolerance))
+        good = [c for c in cases if c[7]]
+        if good:
+            best, within_flag = min(good, key=lambda c: c[5]), 1
         else:
-            idx = np.unravel_index(np.nanargmin(np.where(np.isfinite(err), err, np.inf)), err.shape)
-            within_flag = 0
-        j, k = int(idx[0]), int(idx[1])
-        kd = int(ds.default_level.sel(family=f))
-        jd = list(ds.option.values).index("default")
-        out["option"].append(str(ds.option.values[j]))
-        out["level"].append(k)
-        out["n_elements"].append(float(ds.n_elements.sel(family=f).values[j, k]))
-        out["cfl"].append(float(ds.cfl.sel(family=f).values[j, k]) if "cfl" in ds else math.nan)
-        out["merge_dt"].append(float(ds.merge_dt.sel(family=f).values[j, k]) if "merge_dt" in ds else math.nan)
-        out["wall_time"].append(float(wall[j, k]))
-        out["max_rel_error"].append(float(err[j, k]))
+            best, within_flag = min(cases, key=lambda c: c[6]), 0
+        out["option"].append(best[0])
+        out["level"].append(best[1])
+        out["n_elements"].append(best[2])
+        out["cfl"].append(best[3])
+        out["merge_dt"].append(best[4])
+        out["wall_time"].append(best[5])
+        out["max_rel_error"].append(best[6])
         out["within"].append(within_flag)
-        out["default_wall_time"].append(float(wall[jd, kd]))
-        out["default_max_rel_error"].append(float(err[jd, kd]))
+        out["default_wall_time"].append(library[5])
+        out["default_max_rel_error"].append(library[6])
+        out["default_within"].append(int(library[6] <= tolerance))
         out["n_untrusted"].append(int(np.count_nonzero(np.isfinite(ds.reference.sel(family=f).values)
                                                        & (ds.trusted.sel(family=f).values == 0))))
-        out["speedup"].append(float(wall[jd, kd] / wall[j, k]))
+        out["speedup"].append(float(library[5] / best[5]))
     D = ("family",)
     var = lambda data, units, long_name: xr.DataArray(np.asarray(data), dims=D, attrs=dict(units=units, long_name=long_name))
     return xr.Dataset(dict(
-        chosen_option=var(out["option"], "", f"cheapest option set with every trusted QoI within {tolerance:g} of the "
-                          "reference, at this and every finer level of the option"),
-        chosen_level=var(out["level"], "1", "its level"),
+        chosen_option=var(out["option"], "", f"cheapest case (ladder option set, or candidate) with every trusted QoI "
+                          f"within {tolerance:g} of the reference (ladder: at this and every finer level of the option)"),
+        chosen_level=var(out["level"], "1", "its ladder level (-1: a candidate off the ladder)"),
         chosen_n_elements=var(out["n_elements"], "1", "its element count"),
         chosen_cfl=var(out["cfl"], "1", "its CFL number"),
         chosen_merge_dt=var(out["merge_dt"], "s", "its merge floor (0: never merge)"),
@@ -982,8 +1030,9 @@ def choose_defaults(ds, tolerance=None):
         chosen_within_tolerance=var(out["within"], "1", "1: meets the tolerance; 0: nothing did, the most accurate case is given"),
         library_default_wall_time=var(out["default_wall_time"], "s", "wall time of the library defaults"),
         library_default_max_rel_error=var(out["default_max_rel_error"], "1", "largest relative error of the library defaults"),
+        library_default_within_tolerance=var(out["default_within"], "1", "1: the library defaults meet the tolerance"),
         n_untrusted=var(out["n_untrusted"], "1", "quantities excluded from the criterion (unresolved by the ladder)"),
-        chosen_speedup=var(out["speedup"], "1", "library-default wall time over the chosen case's"),
+        chosen_speedup=var(out["speedup"], "1", "library-default wall time over the chosen case's (1: the defaults are the choice)"),
     ), coords=dict(family=ds.family))
 
 
@@ -1061,12 +1110,12 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
       air around a sand shell, no sand for the bare charge): element counts
       avoided and a lower-bound time estimate (time × (n + avoided)/n, same steps).
 
-    Full study: charges at the default level, slugs at 120 elements; quick
+    Full study: charges at the paper mesh (scale 1), slugs at 120 elements (library CFL); quick
     mode: charges at scale 1/4, slugs at 60.
     """
     from .scenes import charge as charge_mod
     from .scenes import slug as slug_mod
-    from .scenes.charge import DEFAULT_MERGE_DT
+    from .scenes.charge import PAPER_MERGE_DT as DEFAULT_MERGE_DT
 
     sizes = sizes or BaseSizes()
     fams = {f.name: f for f in families}
@@ -1296,6 +1345,117 @@ def skip_dataset(entries, quantity_labels, trusted_by_family=None):
 
 
 # ---------------------------------------------------------------------------
+# the library defaults and the meshes off the ladder
+# ---------------------------------------------------------------------------
+
+LIBRARY_DEFAULTS = "library_defaults"
+SAND_CANDIDATES = tuple((n, m) for n in (600, 800) for m in (2e-8, 1.5e-8, 1e-8))
+"""(n_elements_sand, merge_dt [s]) tried for the dry and wet shells with the paper's
+100 gas elements: the study shows the shells' errors come from the sand mesh
+(t_a, peak p_d) and the merge floor, not from the gas."""
+BARE_CANDIDATES = ((200, 1.0e-3), (300, 1.0e-3), (400, 1.0e-3), (300, 0.7e-3), (400, 0.7e-3))
+"""(n_elements_gas, air spacing [m]) tried for the bare charge: its i_so error
+comes from the TNT mesh (100 gas elements: 2.4 % at any air spacing)."""
+
+
+def default_candidates(family, quick=False, sizes=None):
+    """(name, description, scene keyword arguments) of the runs measured against the ladder's references.
+
+    Always the library defaults (the scene called with the family's parameters
+    only); in the full study also the charge meshes of :data:`SAND_CANDIDATES`
+    and :data:`BARE_CANDIDATES`.
+    """
+    lib = [(LIBRARY_DEFAULTS, "library defaults", {})]
+    if quick or family.kind != "charge":
+        return lib
+    from .scenes.charge import DEFAULT_MESH
+
+    shell = family.params["shell"]
+    out = list(lib)
+    if shell == "bare":
+        geo = (sizes or BaseSizes()).air_geometry()
+        for n_gas, spacing in BARE_CANDIDATES:
+            n_air = int(math.ceil((geo["r_outer"] - geo["r_charge"]) / spacing - 1e-9))
+            out.append((f"bare_gas{n_gas}_air{spacing * 1e3:g}mm", f"{n_gas} gas, {spacing * 1e3:g} mm air "
+                        f"({n_air} elements), the library's merge rule", dict(n_elements_gas=n_gas, n_elements_air=n_air)))
+    else:
+        lib_mesh = DEFAULT_MESH[shell]
+        for n_sand, merge in SAND_CANDIDATES:
+            if n_sand == lib_mesh.n_elements_sand and math.isclose(merge, lib_mesh.merge_dt) and lib_mesh.n_elements_gas == 100:
+                continue  # the library defaults themselves
+            out.append((f"{shell}_gas100_sand{n_sand}_merge{merge:g}", f"100 gas + {n_sand} sand, merge_dt {merge:g} s",
+                        dict(n_elements_gas=100, n_elements_sand=n_sand, settings=SolverSettings(merge_dt=merge))))
+    return out
+
+
+def run_default_candidates(families, ds, repeats=3, quick=False, log=None, sizes=None):
+    """Run :func:`default_candidates` of the slug and charge families; errors vs ``ds.reference``.
+
+    Returns a dataset on ``candidate`` (and ``candidate × quantity``): the
+    family, the mesh and settings, the median warm wall time of ``repeats``
+    calls, the steps, and the relative error of each QoI against the ladder's
+    reference, with its maximum over the family's trusted QoIs.
+    """
+    from .scenes.charge import run_charge
+    from .scenes.slug import run_slug
+
+    sizes = sizes or BaseSizes()
+    labels = list(ds.quantity.values)
+    rows = []
+    for fam in families:
+        if fam.kind not in ("slug", "charge") or fam.name not in ds.family.values:
+            continue
+        ref = ds.reference.sel(family=fam.name)
+        trusted = ds.trusted.sel(family=fam.name)
+        for name, description, over in default_candidates(fam, quick, sizes):
+            if fam.kind == "slug":
+                call = lambda over=over: run_slug(**fam.params, record_profiles=False, **over)
+            else:
+                call = lambda over=over: run_charge(**fam.params, standoffs=STANDOFFS, n_snapshots=0, **over)
+            wall, out = _median_call(call, repeats)
+            values = _qoi_values(fam, out)
+            err = np.full(len(labels), np.nan)
+            for lab, v in values.items():
+                err[labels.index(lab)] = float(relative_change(v, float(ref.sel(quantity=lab))))
+            use = err[(trusted.values == 1) & np.isfinite(err)]
+            a = out.attrs
+            n_outer = int(a.get("n_elements_sand", 0)) + int(a.get("n_elements_air", 0))
+            rows.append(dict(name=f"{fam.name}:{name}", family=fam.name, description=description,
+                             library=name == LIBRARY_DEFAULTS, wall=wall, steps=int(a["n_steps"]),
+                             n_elements=int(a["n_elements"]), n_gas=int(a.get("n_elements_gas", 0)), n_outer=n_outer,
+                             cfl=float(a["cfl"]), merge_dt=float(a.get("merge_dt", 0.0)), err=err,
+                             max_err=float(use.max()) if use.size else math.nan,
+                             worst=str(labels[int(np.nanargmax(np.where((trusted.values == 1), err, np.nan)))])
+                             if use.size else ""))
+            _log(log, f"[defaults] {rows[-1]['name']}: {wall:.3f} s, max error {rows[-1]['max_err']:.2e} "
+                      f"({rows[-1]['worst']})")
+    D = ("candidate",)
+    arr = lambda key, units, long_name, dtype=float: xr.DataArray(np.array([r[key] for r in rows], dtype=dtype), dims=D,
+                                                                    attrs=dict(units=units, long_name=long_name))
+    return xr.Dataset(dict(
+        candidate_wall_time=arr("wall", "s", "median warm wall time of the candidate"),
+        candidate_n_steps=arr("steps", "1", "time steps"),
+        candidate_n_elements=arr("n_elements", "1", "elements in all bodies"),
+        candidate_n_elements_gas=arr("n_gas", "1", "TNT elements (charges; slug: 0)"),
+        candidate_n_elements_outer=arr("n_outer", "1", "sand or air elements (charges; slug: 0)"),
+        candidate_cfl=arr("cfl", "1", "CFL number"),
+        candidate_merge_dt=arr("merge_dt", "s", "merge floor (0: never merge)"),
+        candidate_max_rel_error=arr("max_err", "1", "largest relative error over the family's trusted QoIs"),
+        candidate_rel_error=xr.DataArray(np.array([r["err"] for r in rows]).reshape(len(rows), len(labels)),
+                                         dims=("candidate", "quantity"), attrs=dict(
+            units="1", long_name="relative error of each QoI against the ladder's reference")),
+    ), coords=dict(
+        candidate=xr.DataArray([r["name"] for r in rows], dims=D, attrs=dict(long_name="family:candidate")),
+        candidate_family=xr.DataArray([r["family"] for r in rows], dims=D, attrs=dict(long_name="family")),
+        candidate_description=xr.DataArray([r["description"] for r in rows], dims=D, attrs=dict(long_name="mesh and settings")),
+        candidate_is_library_default=xr.DataArray(np.array([int(r["library"]) for r in rows]), dims=D,
+                                                  attrs=dict(units="1", long_name="1: the library's default settings")),
+        candidate_worst_quantity=xr.DataArray([r["worst"] for r in rows], dims=D,
+                                              attrs=dict(long_name="the quantity of candidate_max_rel_error")),
+    ))
+
+
+# ---------------------------------------------------------------------------
 # the whole study
 # ---------------------------------------------------------------------------
 
@@ -1318,6 +1478,7 @@ def run_study(quick=False, repeats=None, families=None, tolerance=DEFAULT_TOLERA
     sizes = BaseSizes()
     raw = run_ladders(fams, repeats=repeats, log=log, sizes=sizes)
     ds = ladder_dataset(fams, raw, tolerance=tolerance, repeats=repeats)
+    ds = ds.merge(run_default_candidates(fams, ds, repeats=repeats, quick=quick, log=log, sizes=sizes))
     chosen = choose_defaults(ds, tolerance)
     ds = ds.merge(chosen)
     t_ladders = time.perf_counter() - start
@@ -1382,8 +1543,31 @@ def family_qois(ds, fam):
 
 def work_precision_table(ds):
     """Each family's library-default error (vs the Richardson/exact reference) per QoI, and its time."""
-    lines = ["Work-precision at the library defaults (option 'default', default level); error = max over stand-offs "
-             "of |q - q_ref|/|q_ref| (trusted stand-offs; '*' = some stand-offs untrusted/excluded)", ""]
+    lines = []
+    if "candidate" in ds.dims:
+        lines += ["Work-precision at the library defaults (run_slug / run_charge as called without mesh or solver "
+                  "arguments); error = max over stand-offs of |q - q_ref|/|q_ref| against the ladder's reference "
+                  "(trusted stand-offs; '*' = some stand-offs untrusted/excluded)", ""]
+        head = f"{'family':11s} {'n_el':>6s} {'cfl':>5s} {'merge_dt':>8s} {'time [s]':>9s} {'steps':>8s}  errors per QoI"
+        lines += [head, "-" * len(head)]
+        for i in np.nonzero(ds.candidate_is_library_default.values == 1)[0]:
+            fam = str(ds.candidate_family.values[i])
+            parts = []
+            err = ds.candidate_rel_error.values[i]
+            tr = ds.trusted.sel(family=fam).values.astype(bool)
+            for q in family_qois(ds, fam):
+                sel = (ds.qoi.values == q) & np.isfinite(err)
+                if not np.any(sel):
+                    continue
+                use = err[sel & tr] if np.any(sel & tr) else err[sel]
+                parts.append(f"{q}={_fmt(float(use.max()), '.2e')}{'*' if np.any(sel & ~tr) else ''}")
+            lines.append(f"{fam:11s} {float(ds.candidate_n_elements.values[i]):6.0f} {float(ds.candidate_cfl.values[i]):5.2f} "
+                         f"{float(ds.candidate_merge_dt.values[i]):8.2g} {float(ds.candidate_wall_time.values[i]):9.3f} "
+                         f"{float(ds.candidate_n_steps.values[i]):8.0f}  " + ", ".join(parts))
+        lines.append("")
+    lines += ["Work-precision at the paper's meshes (option 'default', scale 1: slug 120 elements, charges 100 + 400 "
+              "or 1 mm air); error = max over stand-offs of |q - q_ref|/|q_ref| (trusted stand-offs; '*' = some "
+              "stand-offs untrusted/excluded)", ""]
     head = f"{'family':11s} {'n_el':>6s} {'time [s]':>9s} {'steps':>8s} {'JIT [s]':>8s}  errors per QoI"
     lines.append(head)
     lines.append("-" * len(head))
@@ -1443,8 +1627,8 @@ def orders_table(ds):
 def defaults_table(ds):
     """The cheapest case per family within the tolerance, against the library defaults."""
     tol = float(ds.attrs.get("tolerance", DEFAULT_TOLERANCE))
-    lines = [f"Defaults chosen from the study: cheapest option set/level with every trusted QoI within {tol:.0%} "
-             "of the reference, there and at every finer level of the same option set", ""]
+    lines = [f"Defaults chosen from the study: cheapest case with every trusted QoI within {tol:.0%} of the reference "
+             "(ladder option set/level: there and at every finer level of the same option set; or a candidate mesh)", ""]
     head = (f"{'family':11s} {'option':16s} {'n_el':>6s} {'cfl':>4s} {'merge_dt':>8s} {'time [s]':>9s} {'max err':>9s} {'ok':>3s} | "
             f"{'lib. default: time':>18s} {'max err':>9s} {'speed-up':>8s}  untrusted")
     lines += [head, "-" * len(head)]
@@ -1460,6 +1644,13 @@ def defaults_table(ds):
                      f"{'yes' if int(c.chosen_within_tolerance) else 'NO':>3s} | {float(c.library_default_wall_time):18.3f} "
                      f"{float(c.library_default_max_rel_error):9.2e} {float(c.chosen_speedup):8.2f}  "
                      + (", ".join(untr) if untr else "-"))
+    if "candidate" in ds.dims:
+        lines += ["", "Candidates off the ladder (and the library defaults, '<-'), errors against the ladder's reference:"]
+        for i in range(ds.sizes["candidate"]):
+            lines.append(f"  {str(ds.candidate.values[i]):36s} n={float(ds.candidate_n_elements.values[i]):6.0f} "
+                         f"merge_dt={float(ds.candidate_merge_dt.values[i]):8.2g} t={float(ds.candidate_wall_time.values[i]):7.3f} s "
+                         f"max err={float(ds.candidate_max_rel_error.values[i]):9.2e} ({ds.candidate_worst_quantity.values[i]})"
+                         + ("  <- library defaults" if int(ds.candidate_is_library_default.values[i]) else ""))
     return "\n".join(lines)
 
 

@@ -58,14 +58,17 @@ def test_quick_matrix_has_two_or_three_values_per_axis():
     assert counts and all(2 <= n <= 3 for n in counts.values())
 
 
-def test_cell_kwargs_scale_the_defaults():
+def test_cell_kwargs_scale_the_paper_mesh_baseline():
     assert stress.cell_kwargs("slug", {"kappa_factor": 10.0})["kappa"] == pytest.approx(17e9)
     assert stress.cell_kwargs("wet", {"kappa_factor": 0.1})["kappa"] == pytest.approx(1.07e9)
     assert stress.cell_kwargs("dry", {"diameter_factor": 3.0})["diameter"] == pytest.approx(600e-6)
     kw = stress.cell_kwargs("dry", {"n_factor": 0.5})
-    assert kw == dict(n_elements_gas=50, n_elements_sand=200)
-    assert stress.cell_kwargs("bare", {"n_factor": 1.0})["n_elements_air"] == stress._default_air_elements()
-    assert stress.cell_kwargs("slug", {"v0": 3.0}) == dict(rho_init=0.1, e=0.9, v0=3.0)
+    # the merge floor follows the mesh (2e-8 s at the paper's 100 + 400 elements)
+    assert kw == dict(n_elements_gas=50, n_elements_sand=200, merge_dt=pytest.approx(4e-8))
+    assert stress.scene_kwargs(kw)["settings"].merge_dt == pytest.approx(4e-8)
+    assert stress.cell_kwargs("bare", {"n_factor": 1.0})["n_elements_air"] == stress._default_air_elements() == 1657
+    assert stress.cell_kwargs("slug", {"v0": 3.0}) == dict(rho_init=0.1, e=0.9, v0=3.0, n_elements=120, cfl=0.5)
+    assert stress.cell_kwargs("slug", {"cfl": 1.0, "n_elements": 8})["cfl"] == 1.0
 
 
 # --------------------------------------------------------------------------- classification

@@ -159,6 +159,29 @@ def test_untrusted_quantities_are_excluded_from_the_choice():
     assert np.all(ds.max_rel_error.sel(family="dense_slug", option="default").values < 0.01)
 
 
+def test_a_cheaper_candidate_within_tolerance_is_chosen_and_the_library_defaults_are_reported():
+    family = wp.Family("loose_slug", "slug", dict(rho_init=0.1, e=0.9, v0=500.0), (0.25, 0.5, 1.0, 2.0),
+                       (wp.OptionSet("default", "defaults"),))
+    raw = synthetic_raw(family, [1.0, 2e6, 3e8, 5e-5], [-0.5, 3e7, 1e9, 2e-5], [1.0, 2.0, 1.5, 1.0], cost=[1e-3])
+    ds = wp.ladder_dataset([family], raw, tolerance=0.01, repeats=1)
+    ladder_best = float(wp.choose_defaults(ds, 0.01).chosen_wall_time.sel(family="loose_slug"))
+    names = ["library_defaults", "cheap", "cheaper_but_rough"]
+    walls = [2.0 * ladder_best, 0.5 * ladder_best, 0.1 * ladder_best]
+    errors = [0.004, 0.008, 0.02]
+    D = ("candidate",)
+    cand = xr.Dataset(dict(
+        candidate_wall_time=(D, walls), candidate_max_rel_error=(D, errors), candidate_n_elements=(D, [240.0, 90.0, 30.0]),
+        candidate_cfl=(D, [0.25, 0.5, 0.9]), candidate_merge_dt=(D, [0.0, 0.0, 0.0])),
+        coords=dict(candidate=(D, [f"loose_slug:{n}" for n in names]), candidate_family=(D, ["loose_slug"] * 3),
+                    candidate_is_library_default=(D, [1, 0, 0])))
+    chosen = wp.choose_defaults(ds.merge(cand), 0.01).sel(family="loose_slug")
+    assert str(chosen.chosen_option.values) == "cheap" and int(chosen.chosen_level) == -1
+    assert float(chosen.chosen_wall_time) == pytest.approx(walls[1])
+    assert float(chosen.library_default_max_rel_error) == pytest.approx(0.004)
+    assert int(chosen.library_default_within_tolerance) == 1
+    assert float(chosen.chosen_speedup) == pytest.approx(4.0)
+
+
 def test_families_cover_the_brief():
     full = {f.name: f for f in wp.study_families(quick=False)}
     assert set(full) == {"loose_slug", "dense_slug", "dry", "wet", "bare", "sod", "noh"}
@@ -188,8 +211,13 @@ def test_quick_study_dataset_structure(quick_ds, tmp_path):
         assert dim in ds.dims
     for name in ("value", "rel_error", "wall_time", "n_steps", "n_steps_cfl_estimate", "reference", "observed_order",
                  "fitted_order", "cost_exponent", "jit_time", "chosen_option", "skip_time_with", "skip_time_without",
-                 "skip_qoi_change"):
+                 "skip_qoi_change", "candidate_max_rel_error", "candidate_rel_error", "library_default_within_tolerance"):
         assert name in ds, name
+    # the library defaults ran for the slug and charge families, measured against the ladder's references
+    lib = ds.candidate_is_library_default.values == 1
+    assert sorted(ds.candidate_family.values[lib]) == ["loose_slug", "wet"]
+    assert np.all(np.isfinite(ds.candidate_max_rel_error.values[lib]))
+    assert int(ds.candidate_n_elements.values[lib & (ds.candidate_family.values == "loose_slug")][0]) == 240
     assert ds.value.dims == ("family", "option", "level", "quantity")
     for name, var in ds.data_vars.items():
         assert "units" in var.attrs and "long_name" in var.attrs, name

@@ -32,6 +32,7 @@ A run ends when the farthest gauge has seen the sand's trailing edge pass
 """
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
@@ -49,9 +50,44 @@ SHELLS = ("bare", "dry", "wet")
 DEFAULT_STANDOFFS = (0.1, 0.2, 0.3, 0.5, 0.7, 0.9)
 CHARGE_MASS = 0.454
 SHELL_THICKNESS = 0.12
-DEFAULT_MERGE_DT = 2e-8
-"""Step floor [s] below which thinning elements are merged (see SolverSettings.merge_dt),
-at the default meshes; it is divided by the refinement factor of finer meshes."""
+PAPER_MERGE_DT = 2e-8
+"""Merge floor [s] at the paper's meshes (100 gas + 400 sand elements; bare: ~1 mm air)."""
+PAPER_N_ELEMENTS_GAS = 100
+PAPER_N_ELEMENTS_SAND = 400
+PAPER_AIR_SPACING = 1.0e-3
+
+
+@dataclass(frozen=True)
+class ChargeMesh:
+    """Default mesh and merge floor of one shell type.
+
+    n_elements_gas : elements in the TNT sphere
+    n_elements_sand : elements in the sand shell (dry/wet)
+    air_spacing : initial air element width [m] (bare)
+    merge_dt : step floor [s] below which thinning elements are merged
+        (SolverSettings.merge_dt) at this mesh; a finer mesh divides it by
+        its refinement factor, so that refining refines the solution instead
+        of merging it back
+    """
+
+    n_elements_gas: int
+    n_elements_sand: int = 0
+    air_spacing: float = math.nan
+    merge_dt: float = PAPER_MERGE_DT
+
+
+DEFAULT_MESH = {
+    "bare": ChargeMesh(n_elements_gas=300, air_spacing=0.55e-3, merge_dt=PAPER_MERGE_DT / 3.0),
+    "dry": ChargeMesh(n_elements_gas=100, n_elements_sand=800, merge_dt=1.75e-8),
+    "wet": ChargeMesh(n_elements_gas=100, n_elements_sand=800, merge_dt=1.0e-8),
+}
+"""Library defaults chosen by the work-precision study (``snakemake benchmark``):
+the cheapest tried meshes with every trusted quantity of interest (t_a, I_s,
+peak p_d; bare also peak p_so, i_so) within 1 % of the Richardson estimate.
+The paper's 100 + 400 elements leave dry t_a 1.7 % and wet peak p_d 1.5 % off;
+the bare charge is limited by the TNT mesh (100 gas elements: i_so 2.4 % off
+at any air spacing), so it takes 300 gas elements and 0.55 mm air."""
+
 
 # Documented artificial-viscosity coefficients for the charge scenes
 # (q = ρ (C_Q Δv² + C_L c |Δv|)); the quadratic term spreads shocks over ~3
@@ -85,8 +121,8 @@ def run_charge(
     shell_thickness=SHELL_THICKNESS,
     rho_init=None,
     e=None,
-    n_elements_gas=100,
-    n_elements_sand=400,
+    n_elements_gas=None,
+    n_elements_sand=None,
     n_elements_air=None,
     air=AIR_SECTION5,
     gas_viscosity=CHARGE_GAS_VISCOSITY,
@@ -110,8 +146,10 @@ def run_charge(
     gamma : ratio of specific heats of the products (default 1.4; NOTES)
     shell_thickness : h [m] (0.12); for ``bare`` it only places the gauges
     rho_init, e : packing ρ̄_init and restitution e of the shell (sweepable)
-    n_elements_gas, n_elements_sand : elements in the TNT and the shell (100, 400)
-    n_elements_air : air elements for ``bare`` (default: ~1 mm spacing)
+    n_elements_gas, n_elements_sand : elements in the TNT and the shell
+        (default ``DEFAULT_MESH[shell]``: dry/wet 100 + 800, bare 300 gas;
+        the paper's mesh is 100 + 400)
+    n_elements_air : air elements for ``bare`` (default: 0.55 mm spacing)
     gas_viscosity, sand_viscosity : :class:`ArtificialViscosity` coefficients
     settings / cfl : solver settings; t_bin : output interval [s]
     t_end : time limit [s]; reaching it before the stop criterion is an error
@@ -131,20 +169,37 @@ def run_charge(
     if gamma is not None:
         tnt = tnt.replace(gamma=check_range("gamma", gamma, 1.0, 5.0))
     check_range("shell_thickness", shell_thickness, 0.0, 10.0, low_open=(shell != "bare"))
+    mesh = DEFAULT_MESH[shell]
+    n_elements_gas = mesh.n_elements_gas if n_elements_gas is None else n_elements_gas
+    n_elements_sand = mesh.n_elements_sand if n_elements_sand is None else n_elements_sand
     check_int("n_elements_gas", n_elements_gas, 2, 100_000)
-    check_int("n_elements_sand", n_elements_sand, 2, 100_000)
+    if shell != "bare" or n_elements_sand:
+        # a sweep passes one sand mesh to every shell: bare checks it and has no sand
+        check_int("n_elements_sand", n_elements_sand, 2, 100_000)
+    if n_elements_air is not None:
+        if shell != "bare":
+            raise ValueError(f"n_elements_air={n_elements_air!r} applies only to shell='bare'")
+        check_int("n_elements_air", n_elements_air, 2, 1_000_000)
     check_positive("t_bin", t_bin)
     check_positive("t_end", t_end)
     check_int("n_snapshots", n_snapshots, 0, 10_000)
-    # the merge floor scales with the mesh (finer mesh, lower floor), so that
-    # refining the mesh refines the solution instead of merging it back
-    refinement = max(n_elements_gas / 100.0, n_elements_sand / 400.0 if shell != "bare" else 0.0,
-                     (n_elements_air or 0) / 1657.0 if shell == "bare" else 0.0)
-    settings = settings or SolverSettings(merge_dt=DEFAULT_MERGE_DT / max(refinement, 1e-12))
+    standoffs = np.sort(standoffs)
+    r_charge = charge_radius(charge_mass, tnt.density)
+    r_shell = r_charge + shell_thickness
+    gauge_r = r_shell + standoffs
+    # the air must reach so far that the shock reflected at its outer edge
+    # cannot come back to the farthest gauge before its positive phase ends
+    r_outer = gauge_r[-1] + max(0.6, 0.6 * gauge_r[-1])
+    if shell == "bare":
+        n_air_default = int(math.ceil((r_outer - r_charge) / mesh.air_spacing))
+        n_elements_air = n_air_default if n_elements_air is None else n_elements_air
+        refinement = max(n_elements_gas / mesh.n_elements_gas, n_elements_air / n_air_default)
+    else:
+        refinement = max(n_elements_gas / mesh.n_elements_gas, n_elements_sand / mesh.n_elements_sand)
+    settings = settings or SolverSettings(merge_dt=mesh.merge_dt / refinement)
     if cfl is not None:
         settings = settings.replace(cfl=cfl)
     settings.validate()
-    standoffs = np.sort(standoffs)
     if shell == "bare":
         if sand_overrides or rho_init is not None or e is not None:
             raise ValueError("rho_init, e and sand parameters do not apply to shell='bare'")
@@ -162,19 +217,10 @@ def run_charge(
         sand = _sand_for(shell, rho_init, e, sand_overrides).validate()
     tnt.validate(prefix="tnt.")
 
-    r_charge = charge_radius(charge_mass, tnt.density)
-    r_shell = r_charge + shell_thickness
-    gauge_r = r_shell + standoffs
     tnt_nodes = np.linspace(0.0, r_charge, n_elements_gas + 1)
     bodies = [Body("tnt", tnt, tnt_nodes, 0.0, viscosity=gas_viscosity, density=tnt.density,
                    specific_energy=tnt.specific_energy, fixed_first_node=True)]
     if shell == "bare":
-        # the air must reach so far that the shock reflected at its outer edge
-        # cannot come back to the farthest gauge before its positive phase ends
-        r_outer = gauge_r[-1] + max(0.6, 0.6 * gauge_r[-1])
-        if n_elements_air is None:
-            n_elements_air = int(math.ceil((r_outer - r_charge) / 1.0e-3))
-        check_int("n_elements_air", n_elements_air, 2, 1_000_000)
         air_nodes = np.linspace(r_charge, r_outer, n_elements_air + 1)
         bodies.append(Body("air", air, air_nodes, 0.0, viscosity=gas_viscosity, density=air.density,
                            specific_energy=air.specific_energy, fixed_last_node=True))

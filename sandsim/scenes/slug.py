@@ -2,7 +2,11 @@
 
 The slug (mass per area m, length L = m/ρ_s, smeared density ρ_s = ρ ρ̄_init
 for dry sand) moves at a uniform v0 toward a rigid wall at x = 0.  Uniaxial
-strain, 120 elements and no artificial viscosity by default, as in the paper.
+strain and no artificial viscosity, as in the paper.  The default mesh (240
+elements, CFL 0.25) is the cheapest that keeps every quantity of interest,
+p_peak included, within 1 % of its converged value in the work-precision study
+(``snakemake benchmark``); the paper's 120 elements (``PAPER_N_ELEMENTS``, CFL
+0.5) resolve I_ratio, p_plateau and t_pulse to 0.1 % but p_peak only to ~30 %.
 The run ends when the slug has left the target for good (no element is
 consolidated and no node moves toward the target, so no force can act again),
 or, for slow impacts, when it has come to rest on the target (kinetic + stored
@@ -33,7 +37,15 @@ from ..solver.mesh import NO_VISCOSITY, ArtificialViscosity, Body, build_problem
 from ..validation import check_int, check_positive, check_range
 
 DEFAULT_MASS_PER_AREA = 8.0
-DEFAULT_N_ELEMENTS = 120
+PAPER_N_ELEMENTS = 120
+"""The paper's slug mesh (§4), with the solver's generic CFL 0.5."""
+DEFAULT_N_ELEMENTS = 240
+DEFAULT_CFL = 0.25
+"""Library defaults chosen by the work-precision study: the cheapest settings with
+every quantity of interest within 1 % of the Richardson estimate (issue 5).
+p_peak, the bin-averaged impact transient, decides: -29 % at 120 elements and
+CFL 0.5, -1.9 % at 240 and CFL 0.5, -0.2 % at 240 and CFL 0.25 (loose slug,
+rho_init 0.1, e 0.9, v0 500 m/s); 0.3 % for the dense slug."""
 SAMPLES_PER_PULSE = 600
 REST_ENERGY_FRACTION = 1e-8
 """A slug whose kinetic + stored energy falls below this fraction of the initial
@@ -142,11 +154,12 @@ def run_slug(
     e : coefficient of restitution, in (0, 1]
     v0 : impact speed [m s-1], > 0
     mass_per_area : slug mass per unit area m [kg m-2] (paper: 8)
-    n_elements : number of elements (paper: ≈120)
+    n_elements : number of elements (default 240; the paper used ≈120, ``PAPER_N_ELEMENTS``)
     sand : a :class:`SandParameters` preset; ``sand_overrides`` (e.g. ``kappa=...``,
         ``diameter=...``, ``rho_crit=...``) replace single fields
     viscosity : :class:`ArtificialViscosity` (off in the paper's slug)
-    settings : :class:`SolverSettings`; ``cfl`` overrides its CFL number
+    settings : :class:`SolverSettings` (default: the generic settings with CFL
+        ``DEFAULT_CFL`` = 0.25); ``cfl`` overrides its CFL number
     t_bin : output interval [s] (default: 1/1500 of the estimated pulse)
     record_profiles : record velocity/density snapshots (Figs. 7-9)
 
@@ -168,7 +181,7 @@ def run_slug(
     e = check_number("e", e)
     v0 = check_number("v0", v0)
     sand = sand.replace(rho_init=rho_init, e=e, **sand_overrides)
-    settings = settings or SolverSettings()
+    settings = settings or SolverSettings(cfl=DEFAULT_CFL)
     if cfl is not None:
         settings = settings.replace(cfl=cfl)
     validate_slug_inputs(sand, v0, mass_per_area, n_elements, settings, t_bin)

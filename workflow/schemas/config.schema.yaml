@@ -48,11 +48,13 @@ properties:
         exclusiveMinimum: 0
         default: 8.0
       n_elements:
-        description: Number of elements in the slug (paper 120).
+        description: >
+          Number of elements in the slug (default 240, chosen by the work-precision study
+          for 1 % accuracy in every quantity of interest; the paper used 120).
         type: integer
         minimum: 2
         maximum: 100000
-        default: 120
+        default: 240
       chunk_size:
         description: >
           Most grid points a new simulation job runs (all of one rho_init and e).
@@ -68,11 +70,13 @@ properties:
         default: {}
         properties:
           cfl:
-            description: Safety factor on the stable time step, in (0, 1].
+            description: >
+              Safety factor on the stable time step, in (0, 1] (default 0.25, the slug scene's
+              default: p_peak needs it at 240 elements).
             type: number
             exclusiveMinimum: 0
             maximum: 1
-            default: 0.5
+            default: 0.25
           dt_growth:
             description: Largest ratio of one time step to the previous one, in (1, 10].
             type: number
@@ -120,15 +124,19 @@ properties:
         items: {type: number, exclusiveMinimum: 0, maximum: 10}
         default: [0.1, 0.2, 0.3, 0.5, 0.7, 0.9]
       n_elements_gas:
-        description: Elements in the detonation products (paper 100); null keeps the scene default.
+        description: >
+          Elements in the detonation products; null keeps the scene default per shell
+          (sandsim.scenes.charge.DEFAULT_MESH: dry/wet 100, bare 300; the paper used 100).
         type: [integer, "null"]
         minimum: 2
-        default: 100
+        default: null
       n_elements_sand:
-        description: Elements in the sand shell (paper 400); null keeps the scene default.
+        description: >
+          Elements in the sand shell; null keeps the scene default (800, chosen by the
+          work-precision study for 1 % accuracy; the paper used 400).
         type: [integer, "null"]
         minimum: 2
-        default: 400
+        default: null
       gamma:
         description: Ratio of specific heats of the detonation products (the paper omits it; 1.4 reproduces it); null keeps the scene default.
         type: [number, "null"]

@@ -124,7 +124,7 @@ def build_parser():
     charge.add_argument("--n-elements-gas", type=int, default=None, metavar="N",
                         help="elements in the detonation products (default: 100 dry/wet, 300 bare; paper: 100)")
     charge.add_argument("--n-elements-sand", type=int, default=None, metavar="N",
-                        help="elements in the sand shell (default: 800; paper: 400)")
+                        help="elements in the sand shell (default: 800 dry, 600 wet; paper: 400)")
     charge.add_argument("--gamma", type=float, default=None, metavar="G",
                         help="ratio of specific heats of the detonation products [1] (default: 1.4)")
     charge.add_argument("--rho-init", type=float, default=None, metavar="R",

@@ -107,6 +107,7 @@ __all__ = [
     "run_case",
     "run_ladders",
     "choose_defaults",
+    "choose_slug_defaults",
     "run_skip_study",
     "run_default_candidates",
     "run_study",
@@ -122,6 +123,15 @@ STANDOFFS = (0.1, 0.2, 0.3, 0.5, 0.7, 0.9)
 
 DEFAULT_TOLERANCE = 0.01
 """Relative error every trusted QoI must meet for :func:`choose_defaults` (1 %)."""
+SELECTION_MARGIN = 0.95
+"""A case qualifies for the defaults with every trusted error within this fraction of the
+tolerance (0.95 %): the reference is itself an estimate, and a case at 0.99 % is not a
+setting that keeps 1 % when the reference moves by a few hundredths of a percent."""
+TIME_TIE = 1.10
+"""Qualifying cases within this factor of the cheapest one's wall time are tied (the
+machine's timing noise); among tied cases the most accurate is chosen."""
+VERIFICATION_FAMILIES = ("sod", "noh")
+"""Gas-solver verification problems: their L1 error is reported, no scene default is chosen."""
 
 SLUG_QOIS = ("I_ratio", "p_plateau", "p_peak", "t_pulse")
 CHARGE_QOIS = ("t_arrival", "I_s", "p_d_peak", "p_s_peak")
@@ -946,8 +956,73 @@ def ladder_dataset(families, raw, tolerance=DEFAULT_TOLERANCE, repeats=3):
 # ---------------------------------------------------------------------------
 
 
+def _within_here_and_finer(err, wall, limit):
+    """(option, level) mask: error within ``limit`` there and at every finer level run with that option."""
+    ran = np.isfinite(err) & np.isfinite(wall)
+    within = ran & (err <= limit)
+    return within & np.flip(np.cumprod(np.flip(within | ~ran, axis=1), axis=1), axis=1).astype(bool)
+
+
+def _cheapest(cases):
+    """The choice among ``cases`` (tuples ..., wall time [5], error [6], qualifies [7]) and whether one qualified.
+
+    The cheapest qualifying case, except that qualifying cases within
+    :data:`TIME_TIE` of its time are tied and the most accurate of them wins;
+    with none qualifying, the most accurate case.
+    """
+    good = [c for c in cases if c[7]]
+    if not good:
+        return min(cases, key=lambda c: c[6]), 0
+    t_min = min(c[5] for c in good)
+    return min((c for c in good if c[5] <= TIME_TIE * t_min), key=lambda c: c[6]), 1
+
+
+def choose_slug_defaults(ds, tolerance=None, families=("loose_slug", "dense_slug")):
+    """One setting for the slug scene: the cheapest ladder case that meets the tolerance for every slug family.
+
+    ``run_slug`` has one default mesh and CFL for every (ρ̄_init, e, v0), so
+    the loose and the dense slug are chosen jointly: a ladder (option, level)
+    qualifies when every family's trusted errors are within the selection
+    limit there and at every finer level; its cost is the sum of the
+    families' wall times.  Returns a dataset of scalars ``slug_chosen_*`` and
+    ``slug_library_default_is_chosen`` (whether the choice is the library's
+    ``DEFAULT_N_ELEMENTS`` at ``DEFAULT_CFL``).
+    """
+    from .scenes.slug import DEFAULT_CFL, DEFAULT_N_ELEMENTS
+
+    tolerance = ds.attrs.get("tolerance", DEFAULT_TOLERANCE) if tolerance is None else tolerance
+    limit = SELECTION_MARGIN * tolerance
+    fams = [f for f in families if f in ds.family.values]
+    if not fams:
+        return xr.Dataset()
+    err = np.stack([ds.max_rel_error.sel(family=f).values for f in fams])
+    wall = np.stack([ds.wall_time.sel(family=f).values for f in fams])
+    ok = np.all([_within_here_and_finer(err[i], wall[i], limit) for i in range(len(fams))], axis=0)
+    ran = np.all(np.isfinite(err) & np.isfinite(wall), axis=0)
+    cases = [(j, k, 0, 0, 0, float(wall[:, j, k].sum()), float(err[:, j, k].max()), bool(ok[j, k]))
+             for j, k in zip(*np.nonzero(ran))]
+    best, within = _cheapest(cases)
+    j, k = best[0], best[1]
+    n_el = float(ds.n_elements.sel(family=fams[0]).values[j, k])
+    cfl = float(ds.cfl.sel(family=fams[0]).values[j, k])
+    scalar = lambda value, units, long_name: xr.DataArray(value, attrs=dict(units=units, long_name=long_name))
+    return xr.Dataset(dict(
+        slug_chosen_option=xr.DataArray(str(ds.option.values[j]), attrs=dict(
+            units="", long_name=f"slug scene: cheapest ladder option with every slug family within "
+                                f"{SELECTION_MARGIN * tolerance:g} (joint choice of {', '.join(fams)})")),
+        slug_chosen_level=scalar(int(k), "1", "its level"),
+        slug_chosen_n_elements=scalar(n_el, "1", "its element count"),
+        slug_chosen_cfl=scalar(cfl, "1", "its CFL number"),
+        slug_chosen_wall_time=scalar(best[5], "s", "its wall time summed over the slug families"),
+        slug_chosen_max_rel_error=scalar(best[6], "1", "its largest trusted relative error over the slug families"),
+        slug_chosen_within_tolerance=scalar(int(within), "1", "1: meets the selection limit"),
+        slug_library_default_is_chosen=scalar(int(n_el == DEFAULT_N_ELEMENTS and math.isclose(cfl, DEFAULT_CFL)), "1",
+                                              "1: the choice is run_slug's DEFAULT_N_ELEMENTS at DEFAULT_CFL"),
+    ))
+
+
 def choose_defaults(ds, tolerance=None):
-    """For each family, the cheapest case whose every trusted QoI is within ``tolerance``.
+    """For each scene family, the cheapest case whose every trusted QoI is within ``tolerance``.
 
     The cases are the ladder's (option, level) pairs and, where the dataset
     has them, the candidates of :func:`run_default_candidates`.  A ladder case
@@ -955,25 +1030,35 @@ def choose_defaults(ds, tolerance=None):
     the tolerance *and stays so at every finer level of the same option
     set*: an option whose error grows under refinement (a coarse mesh that
     is accurate by a cancellation of errors) is not a setting to rely on.
-    A candidate qualifies by its own error.  Cost is the median warm wall
-    time.  Returns a dataset on ``family`` with the choice, its error, time,
+    A candidate qualifies by its own error.  "Within" means within
+    :data:`SELECTION_MARGIN` × ``tolerance``; cost is the median warm wall
+    time, with near-ties (:data:`TIME_TIE`) going to the more accurate case.
+    The verification families (Sod, Noh) are left out.  Returns a dataset on ``family`` with the choice, its error, time,
     CFL and merge floor, and the library defaults' error and time (the
     ``library_defaults`` candidate; without candidates, the ladder's default
     option at the paper-mesh level).  Where no case qualifies,
     ``chosen_within_tolerance`` is 0 and the most accurate case is reported.
     """
     tolerance = ds.attrs.get("tolerance", DEFAULT_TOLERANCE) if tolerance is None else tolerance
+    limit = SELECTION_MARGIN * tolerance
     fams = ds.family.values
     out = {k: [] for k in ("option", "level", "n_elements", "wall_time", "max_rel_error", "within", "default_wall_time",
-                           "default_max_rel_error", "default_within", "n_untrusted", "speedup", "cfl", "merge_dt")}
+                           "default_max_rel_error", "default_within", "n_untrusted", "speedup", "cfl", "merge_dt",
+                           "is_library")}
     has_candidates = "candidate" in ds.dims
     for f in fams:
+        if f in VERIFICATION_FAMILIES:  # no scene default to choose
+            for key, value in dict(option="(verification problem)", level=-1, within=0, default_within=0, is_library=0,
+                                   n_untrusted=0).items():
+                out[key].append(value)
+            for key in ("n_elements", "wall_time", "max_rel_error", "default_wall_time", "default_max_rel_error",
+                        "speedup", "cfl", "merge_dt"):
+                out[key].append(math.nan)
+            continue
         err = ds.max_rel_error.sel(family=f).values  # option, level
         wall = ds.wall_time.sel(family=f).values
         ran = np.isfinite(err) & np.isfinite(wall)
-        within = ran & (err <= tolerance)
-        # within the tolerance here and at every finer level run with the same option
-        ok = within & np.flip(np.cumprod(np.flip(within | ~ran, axis=1), axis=1), axis=1).astype(bool)
+        ok = _within_here_and_finer(err, wall, limit)
         # (name, level, n_elements, cfl, merge_dt, wall, error, qualifies) of every case
         cases = []
         for j, k in zip(*np.nonzero(ran)):
@@ -988,7 +1073,7 @@ def choose_defaults(ds, tolerance=None):
                 if not (np.isfinite(e) and np.isfinite(t)):
                     continue
                 case = (str(ds.candidate.values[i]).split(":", 1)[1], -1, float(ds.candidate_n_elements.values[i]),
-                        float(ds.candidate_cfl.values[i]), float(ds.candidate_merge_dt.values[i]), t, e, e <= tolerance)
+                        float(ds.candidate_cfl.values[i]), float(ds.candidate_merge_dt.values[i]), t, e, e <= limit)
                 cases.append(case)
                 if int(ds.candidate_is_library_default.values[i]):
                     library = case
@@ -996,12 +1081,8 @@ def choose_defaults(ds, tolerance=None):
             kd = int(ds.default_level.sel(family=f))
             jd = list(ds.option.values).index("default")
             library = ("default", kd, math.nan, math.nan, math.nan, float(wall[jd, kd]), float(err[jd, kd]),
-                       bool(err[jd, kd] <= tolerance))
-        good = [c for c in cases if c[7]]
-        if good:
-            best, within_flag = min(good, key=lambda c: c[5]), 1
-        else:
-            best, within_flag = min(cases, key=lambda c: c[6]), 0
+                       bool(err[jd, kd] <= limit))
+        best, within_flag = _cheapest(cases)
         out["option"].append(best[0])
         out["level"].append(best[1])
         out["n_elements"].append(best[2])
@@ -1016,6 +1097,9 @@ def choose_defaults(ds, tolerance=None):
         out["n_untrusted"].append(int(np.count_nonzero(np.isfinite(ds.reference.sel(family=f).values)
                                                        & (ds.trusted.sel(family=f).values == 0))))
         out["speedup"].append(float(library[5] / best[5]))
+        same_setup = (best[0] == "default" and library[0] == LIBRARY_DEFAULTS and best[2] == library[2]
+                      and math.isclose(best[3], library[3]))  # the ladder's default option at the library's mesh
+        out["is_library"].append(int(best is library or best[0] == LIBRARY_DEFAULTS or same_setup))
     D = ("family",)
     var = lambda data, units, long_name: xr.DataArray(np.asarray(data), dims=D, attrs=dict(units=units, long_name=long_name))
     return xr.Dataset(dict(
@@ -1033,6 +1117,7 @@ def choose_defaults(ds, tolerance=None):
         library_default_within_tolerance=var(out["default_within"], "1", "1: the library defaults meet the tolerance"),
         n_untrusted=var(out["n_untrusted"], "1", "quantities excluded from the criterion (unresolved by the ladder)"),
         chosen_speedup=var(out["speedup"], "1", "library-default wall time over the chosen case's (1: the defaults are the choice)"),
+        chosen_is_library_default=var(out["is_library"], "1", "1: the chosen case is the library defaults"),
     ), coords=dict(family=ds.family))
 
 
@@ -1479,8 +1564,7 @@ def run_study(quick=False, repeats=None, families=None, tolerance=DEFAULT_TOLERA
     raw = run_ladders(fams, repeats=repeats, log=log, sizes=sizes)
     ds = ladder_dataset(fams, raw, tolerance=tolerance, repeats=repeats)
     ds = ds.merge(run_default_candidates(fams, ds, repeats=repeats, quick=quick, log=log, sizes=sizes))
-    chosen = choose_defaults(ds, tolerance)
-    ds = ds.merge(chosen)
+    ds = ds.merge(choose_defaults(ds, tolerance)).merge(choose_slug_defaults(ds, tolerance))
     t_ladders = time.perf_counter() - start
     if skip:
         entries = run_skip_study(fams, repeats=repeats, quick=quick, log=log, sizes=sizes, ladder_raw=raw)
@@ -1627,23 +1711,33 @@ def orders_table(ds):
 def defaults_table(ds):
     """The cheapest case per family within the tolerance, against the library defaults."""
     tol = float(ds.attrs.get("tolerance", DEFAULT_TOLERANCE))
-    lines = [f"Defaults chosen from the study: cheapest case with every trusted QoI within {tol:.0%} of the reference "
-             "(ladder option set/level: there and at every finer level of the same option set; or a candidate mesh)", ""]
-    head = (f"{'family':11s} {'option':16s} {'n_el':>6s} {'cfl':>4s} {'merge_dt':>8s} {'time [s]':>9s} {'max err':>9s} {'ok':>3s} | "
-            f"{'lib. default: time':>18s} {'max err':>9s} {'speed-up':>8s}  untrusted")
+    lines = [f"Defaults chosen from the study: cheapest case with every trusted QoI within {SELECTION_MARGIN:g} x "
+             f"{tol:.0%} of the reference (ladder option set/level: there and at every finer level of the same option "
+             f"set; or a candidate mesh); cases within {TIME_TIE:g}x of the cheapest time are tied and the most accurate "
+             "wins", ""]
+    head = (f"{'family':11s} {'option':34s} {'n_el':>6s} {'cfl':>4s} {'merge_dt':>8s} {'time [s]':>9s} {'max err':>9s} {'ok':>3s} | "
+            f"{'lib. default: time':>18s} {'max err':>9s} {'= lib.':>6s}  untrusted")
     lines += [head, "-" * len(head)]
     for fam in ds.family.values:
+        if fam in VERIFICATION_FAMILIES:
+            continue
         c = ds.sel(family=fam)
         short = {TRUST_UNRESOLVED: "unresolved", TRUST_LARGE_CORRECTION: "correction>tol", TRUST_NOISE: "noise"}
         codes = c.trust_code.values if "trust_code" in c else np.full(c.trusted.shape, -1)
         untr = [f"{q}({short.get(int(code), '?')})" for q, t, r, code in
                 zip(ds.quantity.values, c.trusted.values, c.reference.values, codes) if np.isfinite(r) and not t]
-        lines.append(f"{fam:11s} {str(c.chosen_option.values):16s} {float(c.chosen_n_elements):6.0f} "
+        is_lib = "yes" if "chosen_is_library_default" in c and int(c.chosen_is_library_default) else "no"
+        lines.append(f"{fam:11s} {str(c.chosen_option.values):34s} {float(c.chosen_n_elements):6.0f} "
                      f"{float(c.chosen_cfl):4.2g} {float(c.chosen_merge_dt):8.2g} "
                      f"{float(c.chosen_wall_time):9.3f} {float(c.chosen_max_rel_error):9.2e} "
                      f"{'yes' if int(c.chosen_within_tolerance) else 'NO':>3s} | {float(c.library_default_wall_time):18.3f} "
-                     f"{float(c.library_default_max_rel_error):9.2e} {float(c.chosen_speedup):8.2f}  "
+                     f"{float(c.library_default_max_rel_error):9.2e} {is_lib:>6s}  "
                      + (", ".join(untr) if untr else "-"))
+    if "slug_chosen_option" in ds:
+        lines.append(f"slug scene, loose and dense jointly (run_slug has one default): {str(ds.slug_chosen_option.values)}, "
+                     f"{float(ds.slug_chosen_n_elements):.0f} elements, CFL {float(ds.slug_chosen_cfl):g}, "
+                     f"{float(ds.slug_chosen_wall_time):.3f} s for both, max error {float(ds.slug_chosen_max_rel_error):.2e}; "
+                     f"the library default {'is' if int(ds.slug_library_default_is_chosen) else 'is NOT'} this choice")
     if "candidate" in ds.dims:
         lines += ["", "Candidates off the ladder (and the library defaults, '<-'), errors against the ladder's reference:"]
         for i in range(ds.sizes["candidate"]):

@@ -113,13 +113,13 @@ def test_contract(runs):
 
 
 def test_default_meshes_are_the_work_precision_choice(runs):
-    """The defaults are DEFAULT_MESH (issue 5): dry/wet 100 + 800, bare 300 gas + 0.55 mm air; the paper's
+    """The defaults are DEFAULT_MESH (issue 5): dry 100 + 800, wet 100 + 600, bare 300 gas + 0.55 mm air; the paper's
     mesh stays one argument away."""
     for shell, ds in runs.items():
         mesh = DEFAULT_MESH[shell]
         assert ds.attrs["n_elements_gas"] == mesh.n_elements_gas
         assert ds.attrs["merge_dt"] == pytest.approx(mesh.merge_dt)
-    assert runs["dry"].attrs["n_elements_sand"] == runs["wet"].attrs["n_elements_sand"] == 800
+    assert runs["dry"].attrs["n_elements_sand"] == 800 and runs["wet"].attrs["n_elements_sand"] == 600
     assert runs["bare"].attrs["n_elements_gas"] == 300 and runs["bare"].attrs["n_elements_sand"] == 0
     extent = runs["bare"].gauge_radius.values.max() * 1.6 - 0.0408  # air to 1.6 r_far (> 1 m), from the charge
     assert runs["bare"].attrs["n_elements_air"] == pytest.approx(extent / 0.55e-3, rel=0.01)

@@ -79,11 +79,13 @@ class ChargeMesh:
 DEFAULT_MESH = {
     "bare": ChargeMesh(n_elements_gas=300, air_spacing=0.55e-3, merge_dt=PAPER_MERGE_DT / 3.0),
     "dry": ChargeMesh(n_elements_gas=100, n_elements_sand=800, merge_dt=1.75e-8),
-    "wet": ChargeMesh(n_elements_gas=100, n_elements_sand=800, merge_dt=1.0e-8),
+    "wet": ChargeMesh(n_elements_gas=100, n_elements_sand=600, merge_dt=1.0e-8),
 }
 """Library defaults chosen by the work-precision study (``snakemake benchmark``):
 the cheapest tried meshes with every trusted quantity of interest (t_a, I_s,
-peak p_d; bare also peak p_so, i_so) within 1 % of the Richardson estimate.
+peak p_d; bare also peak p_so, i_so) within 0.95 % of the Richardson estimate
+(``workprecision.choose_defaults``: dry t_a 0.76 %, wet peak p_d 0.80 %, bare
+peak p_d 0.90 %).
 The paper's 100 + 400 elements leave dry t_a 1.7 % and wet peak p_d 1.5 % off;
 the bare charge is limited by the TNT mesh (100 gas elements: i_so 2.4 % off
 at any air spacing), so it takes 300 gas elements and 0.55 mm air."""
@@ -147,7 +149,7 @@ def run_charge(
     shell_thickness : h [m] (0.12); for ``bare`` it only places the gauges
     rho_init, e : packing ρ̄_init and restitution e of the shell (sweepable)
     n_elements_gas, n_elements_sand : elements in the TNT and the shell
-        (default ``DEFAULT_MESH[shell]``: dry/wet 100 + 800, bare 300 gas;
+        (default ``DEFAULT_MESH[shell]``: dry 100 + 800, wet 100 + 600, bare 300 gas;
         the paper's mesh is 100 + 400)
     n_elements_air : air elements for ``bare`` (default: 0.55 mm spacing)
     gas_viscosity, sand_viscosity : :class:`ArtificialViscosity` coefficients

@@ -21,6 +21,10 @@ PHYSICS_HASH = study.physics_source_hash()
 PLOTS_HASH = study.source_hash([Path(plots.__file__), Path(study.__file__)])
 # A change of the collection code (sandsim/study.py) re-collects (simulations are not rerun).
 STUDY_HASH = study.source_hash([Path(study.__file__)])
+# A change of the quality-study code reruns the benchmark / stress targets.
+_PKG = Path(sandsim.__file__).parent
+QUALITY_HASH = study.source_hash([_PKG / name for name in ("workprecision.py", "stress.py", "plots_benchmark.py",
+                                                            "plots_stress.py")])
 
 # numba caches compiled kernels; key the cache to the physics sources, since a cached kernel
 # does not notice edits to the modules it calls.  An explicit NUMBA_CACHE_DIR wins.

@@ -26,6 +26,7 @@ rule benchmark:
         quick="--quick" if config["quality"]["quick"] else "",
         sandsim_version=SANDSIM_VERSION,
         physics_hash=PHYSICS_HASH,
+        quality_hash=QUALITY_HASH,
     threads: 2
     resources:
         runtime=40,
@@ -49,6 +50,7 @@ rule stress:
         workers=config["quality"]["stress_workers"],
         sandsim_version=SANDSIM_VERSION,
         physics_hash=PHYSICS_HASH,
+        quality_hash=QUALITY_HASH,
     threads: 2
     resources:
         runtime=40,

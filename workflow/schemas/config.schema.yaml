@@ -132,7 +132,7 @@ properties:
         default: null
       n_elements_sand:
         description: >
-          Elements in the sand shell; null keeps the scene default (800, chosen by the
+          Elements in the sand shell; null keeps the scene default (dry 800, wet 600, chosen by the
           work-precision study for 1 % accuracy; the paper used 400).
         type: [integer, "null"]
         minimum: 2

@@ -58,8 +58,9 @@ def run(out, figures, quick, repeats=None, families=None, skip=True, log=None, r
         with xr.open_dataset(out) as stored:
             ds = stored.load()
         # the choice is a function of the stored measurements: redo it with this version's rule
-        ds = ds.drop_vars([v for v in ds.data_vars if str(v).startswith(("chosen_", "library_default_", "n_untrusted"))])
-        ds = ds.merge(workprecision.choose_defaults(ds))
+        ds = ds.drop_vars([v for v in ds.data_vars
+                           if str(v).startswith(("chosen_", "library_default_", "n_untrusted", "slug_chosen_", "slug_library_"))])
+        ds = ds.merge(workprecision.choose_defaults(ds)).merge(workprecision.choose_slug_defaults(ds))
         draw(ds, figures, say)
         return ds
     say(f"work-precision study ({'quick' if quick else 'full'}) -> {out}, figures in {figures}")

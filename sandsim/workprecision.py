@@ -1191,6 +1191,8 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
     * ``record_profiles_loose_slug`` / ``snapshots_<shell>``: profiles or
       snapshots off (the study's setting) vs on (the scene default).
     * ``implicit_bagnold_<slug>``: implicit vs explicit Bagnold update.
+    * ``free_flight_<slug>``: loose, non-compressing, unstressed elements skip
+      the constitutive update vs every element updated every step.
     * ``structural_*``: bodies a scene does not model (no gas for the slug, no
       air around a sand shell, no sand for the bare charge): element counts
       avoided and a lower-bound time estimate (time × (n + avoided)/n, same steps).
@@ -1346,15 +1348,22 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
             t_with, t_without, ds_with.attrs["n_steps"], ds_without.attrs["n_steps"],
             changes=_changes(_qoi_values(fam, ds_without), _qoi_values(fam, ds_with))))
 
-    # (e) implicit Bagnold: the slug's cure for elements that collapse the time step
+    # (e) implicit Bagnold: the slug's cure for elements that collapse the time step;
+    # free flight: no constitutive update for loose elements that neither compress nor carry stress
     for name in slugs:
         fam = fams[name]
         t_with, ds_with = _median_call(slug_call(fam), repeats)
-        explicit = fam.default_option.settings(SolverSettings()).replace(implicit_bagnold=False)
-        t_without, ds_without = _median_call(slug_call(fam, settings=explicit), repeats)
+        base = case_kwargs(fam, fam.default_option, slug_scale, sizes)["settings"]
+        t_without, ds_without = _median_call(slug_call(fam, settings=base.replace(implicit_bagnold=False)), repeats)
         entries.append(SkipResult(
             f"implicit_bagnold_{name}", name, "implicit Bagnold velocity update vs explicit (viscous step limit)",
             "measured", t_with, t_without, ds_with.attrs["n_steps"], ds_without.attrs["n_steps"],
+            changes=_changes(_qoi_values(fam, ds_without), _qoi_values(fam, ds_with))))
+        t_without, ds_without = _median_call(slug_call(fam, settings=base.replace(skip_free_flight=False)), repeats)
+        entries.append(SkipResult(
+            f"free_flight_{name}", name, "no constitutive update for loose elements that neither compress nor carry "
+            "stress (far from rho_crit) vs updating every element every step", "measured", t_with, t_without,
+            ds_with.attrs["n_steps"], ds_without.attrs["n_steps"],
             changes=_changes(_qoi_values(fam, ds_without), _qoi_values(fam, ds_with))))
 
     # (f) structural: bodies a scene does not model

@@ -142,3 +142,24 @@ def test_numerical_failure_stops_with_clear_error():
     settings = sandsim.SolverSettings(dt_min=1e-6)
     with pytest.raises(sandsim.SolverError, match="time step collapsed"):
         sandsim.run_slug(rho_init=0.1, e=0.9, v0=500.0, settings=settings)
+
+
+def test_an_element_left_at_rest_on_the_target_does_not_stall_the_stop():
+    """Stress-matrix corner (ρ̄ 0.01, e = 1, v0 = 3000, D × 10, CFL 1): one element stays on the wall at exactly
+    ρ̄_crit with its node creeping at ~1e-8 m/s; the run must still end by the stop criterion (it hit the time
+    limit after 2.4 million steps before) with the impulse booked: momentum balance to 1e-12."""
+    ds = sandsim.run_slug(rho_init=0.01, e=1.0, v0=3000.0, diameter=2e-3, cfl=1.0, n_elements=120,
+                          record_profiles=False)
+    assert ds.attrs["n_steps"] < 10_000
+    assert abs(float(ds.momentum_balance_error)) < 1e-12
+    assert 1.0 <= float(ds.I_ratio) <= 2.0
+
+
+def test_skipping_free_flight_changes_nothing():
+    """The free-flight skip is exact: loose, non-compressing, unstressed elements have no stress to compute
+    (Eq. 3.15 gives none in uniaxial expansion), so I_ratio and p_peak agree to 1e-9 with every element updated."""
+    skip = sandsim.run_slug(rho_init=0.1, e=0.9, v0=500.0, record_profiles=False)
+    full = sandsim.run_slug(rho_init=0.1, e=0.9, v0=500.0, record_profiles=False,
+                            settings=sandsim.SolverSettings(cfl=0.25, skip_free_flight=False))
+    for name in ("I_ratio", "p_peak", "p_plateau", "t_pulse"):
+        assert float(skip[name]) == pytest.approx(float(full[name]), rel=1e-9), name

@@ -8,9 +8,9 @@ p_peak included, within 1 % of its converged value in the work-precision study
 (``snakemake benchmark``); the paper's 120 elements (``PAPER_N_ELEMENTS``, CFL
 0.5) resolve I_ratio, p_plateau and t_pulse to 0.1 % but p_peak only to ~30 %.
 The run ends when the slug has left the target for good (no element is
-consolidated and no node moves toward the target, so no force can act again),
-or, for slow impacts, when it has come to rest on the target (kinetic + stored
-energy below 1e-8 of the initial kinetic energy).
+consolidated and no momentum, beyond round-off, moves toward the target, so no
+force can act again), or, for slow impacts, when it has come to rest on the
+target (kinetic + stored energy below 1e-8 of the initial kinetic energy).
 
 Target pressure.  The wall contact is kinematic: the impulse a node receives
 when stopped is booked in the output bin of that step, so ``p_target`` is the
@@ -50,6 +50,10 @@ SAMPLES_PER_PULSE = 600
 REST_ENERGY_FRACTION = 1e-8
 """A slug whose kinetic + stored energy falls below this fraction of the initial
 kinetic energy is at rest: any further impulse is below 1e-4 I_0."""
+REST_MOMENTUM_FRACTION = 1e-9
+"""With no stored elastic energy left, momentum toward the target below this
+fraction of I_0 counts as none (round-off: a perfectly elastic loose slug can
+leave one element at rest on the target at exactly rho_crit)."""
 IMPACT_TRANSIENT_BINS = 4
 """Output intervals after impact over which the step also honours the explicit
 Bagnold viscous limit: the impact transient (an integrable pressure singularity
@@ -214,7 +218,8 @@ def run_slug(
     stats = run_problem(problem, settings, recorder, K.STOP_SLUG, t_end=200.0 * t_est, dt_first=dt_first,
                         wall_node=n_elements, wall_x=0.0, dt_max=t_est / 100.0,
                         t_resolve=IMPACT_TRANSIENT_BINS * t_bin,
-                        rest_energy=REST_ENERGY_FRACTION * 0.5 * mass_total * v0**2)
+                        rest_energy=REST_ENERGY_FRACTION * 0.5 * mass_total * v0**2,
+                        rest_momentum=REST_MOMENTUM_FRACTION * mass_total * v0)
 
     # --- the target pressure ---------------------------------------------------
     rec = recorder.slug_record

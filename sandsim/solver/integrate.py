@@ -28,6 +28,11 @@ class SolverSettings:
     merge_dt : merge an element into a neighbour when CFL × its stable step
         falls below this [s] (0: never); the cure for elements that thin
         without bound (consolidated sand pressed against expanding gas)
+    skip_free_flight : loose granular elements that are not compressing and
+        carried no stress in the last step skip the constitutive update
+        (planar scenes): they have no stress to compute (the Bagnold stress of
+        an expanding element in uniaxial strain is zero, Eq. 3.15, and it is
+        below ρ̄_crit); off only to measure the saving
     """
 
     cfl: float = 0.5
@@ -37,6 +42,7 @@ class SolverSettings:
     max_steps: int = 50_000_000
     merge_dt: float = 0.0
     implicit_bagnold: bool = True
+    skip_free_flight: bool = True
 
     def validate(self):
         check_range("cfl", self.cfl, 0.0, 1.0)
@@ -93,12 +99,13 @@ class Recorder:
 
 
 def run_problem(problem, settings, recorder, stop_mode, t_end, dt_first, wall_node=-1, wall_x=0.0, dt_max=None,
-                max_bins=2_000_000, t_resolve=0.0, rest_energy=0.0):
+                max_bins=2_000_000, t_resolve=0.0, rest_energy=0.0, rest_momentum=0.0):
     """Integrate ``problem`` until its stop criterion; return run statistics.
 
     ``t_resolve``: until then the step keeps the explicit viscous limit even
     when the Bagnold stress is implicit, so that an impact transient is
-    resolved in time.  Raises SolverError on NaN, an inverted element, a collapsed step, negative
+    resolved in time.  ``rest_energy``, ``rest_momentum``: the slug's stop
+    tolerances (kinetic + stored energy; momentum toward the wall).  Raises SolverError on NaN, an inverted element, a collapsed step, negative
     gas energy or when the time limit passes before the stop criterion (except
     for ``STOP_TIME``).  Arrays in ``problem.arrays`` and ``recorder`` hold the
     final state and the records.
@@ -125,6 +132,8 @@ def run_problem(problem, settings, recorder, stop_mode, t_end, dt_first, wall_no
     vec[K.S_IMPLICIT_BAGNOLD] = 1.0 if settings.implicit_bagnold else 0.0
     vec[K.S_T_RESOLVE] = t_resolve
     vec[K.S_REST_ENERGY] = rest_energy
+    vec[K.S_SKIP_FREE_FLIGHT] = 1.0 if settings.skip_free_flight else 0.0
+    vec[K.S_REST_MOMENTUM] = rest_momentum
     clock = np.zeros(K.N_CLOCK)
     clock[K.C_N_ELEMENTS] = n_el
     energy = np.zeros(K.N_ENERGY)

@@ -109,7 +109,9 @@ S_MERGE_DT = 14  # merge an element whose stable step is below this (0: never)
 S_IMPLICIT_BAGNOLD = 15  # 1: Bagnold stress implicit in the velocity update (planar, one body)
 S_T_RESOLVE = 16  # until this time the step also honours the explicit viscous limit (impact transient)
 S_REST_ENERGY = 17  # slug: stop once kinetic + stored energy falls below this [J per unit area] (0: never)
-N_SETTINGS = 18
+S_SKIP_FREE_FLIGHT = 18  # 1: loose, non-compressing, unstressed planar elements skip the constitutive update
+S_REST_MOMENTUM = 19  # slug: momentum toward the wall [kg m-1 s-1 per unit area] below which it counts as none
+N_SETTINGS = 20
 
 STOP_SLUG = 0
 STOP_TRAILING_EDGE = 1
@@ -227,7 +229,7 @@ def compute_forces(x, force, el_left, el_vol, el_sig_r, el_sig_t, el_q, el_sd_r,
 def update_elements(
     x, v, dt, dt_prev, el_left, el_mat, el_mass, el_vol0, el_vol, el_energy, el_pgas,
     el_sig_r, el_sig_t, el_q, el_sc_r, el_sc_t, el_sd_r, el_sd_t, el_mu, el_dt, mat, n_el, spherical, volume_limit,
-    energy, implicit, implicit_now,
+    energy, implicit, implicit_now, skip_free_flight=True,
 ):
     """Strain rates, constitutive update and stable step for every element.
 
@@ -249,7 +251,7 @@ def update_elements(
             return STATUS_INVERTED, any_active
         vol = _element_volume(xa, xb, spherical)
         m = el_mat[k]
-        if (not spherical and va <= vb and mat[m, M_TYPE] == TYPE_GRANULAR and mat[m, M_CONSOLIDATION] == 0.0
+        if (skip_free_flight and not spherical and va <= vb and mat[m, M_TYPE] == TYPE_GRANULAR and mat[m, M_CONSOLIDATION] == 0.0
                 and vol >= el_vol0[k] * mat[m, M_CRIT_RATIO] and el_mu[k] == 0.0 and el_sd_r[k] == 0.0
                 and el_q[k] == 0.0):
             # free flight: loose, not compressing, and no stress applied in the
@@ -641,6 +643,7 @@ def advance(
     n_el = int(clock[C_N_ELEMENTS])
     n_nodes = n_el + n_bodies
     implicit = settings[S_IMPLICIT_BAGNOLD] != 0.0 and not spherical and n_bodies == 1
+    skip_free_flight = settings[S_SKIP_FREE_FLIGHT] != 0.0
     v_star = np.zeros(n_nodes)
     v_old = np.zeros(n_nodes)
     inv_mass = 1.0 / node_mass  # refreshed after merges
@@ -776,7 +779,7 @@ def advance(
         status, any_active = update_elements(
             x, v, dt, dt_prev, el_left, el_mat, el_mass, el_vol0, el_vol, el_energy, el_pgas,
             el_sig_r, el_sig_t, el_q, el_sc_r, el_sc_t, el_sd_r, el_sd_t, el_mu, el_dt, mat, n_el, spherical,
-            volume_limit, energy, implicit, implicit and t + dt >= settings[S_T_RESOLVE],
+            volume_limit, energy, implicit, implicit and t + dt >= settings[S_T_RESOLVE], skip_free_flight,
         )
         if status != STATUS_STOPPED:
             break
@@ -923,15 +926,18 @@ def advance(
 
         # -- stop criteria ---------------------------------------------------
         if stop_mode == STOP_SLUG:
-            # no stored elastic energy and no node moving toward the wall: the
-            # Bagnold stress only dissipates, so no velocity can turn positive
-            # again and the wall is never pushed again
+            # no stored elastic energy and no momentum toward the wall: the
+            # Bagnold stress only dissipates (it drives neighbours to a common
+            # velocity), so the momentum toward the wall cannot grow again and
+            # the wall is never pushed again.  "No momentum" allows round-off:
+            # an element left at rest on the wall exactly at rho_crit keeps its
+            # node creeping at ~1e-8 m/s forever
             if slug_record[R_FIRST_ARREST_T] >= 0.0 and not any_active:
-                v_max = v[0]
+                p_toward = 0.0
                 for i in range(n_nodes):
-                    if v[i] > v_max:
-                        v_max = v[i]
-                if v_max <= 0.0:
+                    if v[i] > 0.0:
+                        p_toward += node_mass[i] * v[i]
+                if p_toward <= settings[S_REST_MOMENTUM]:
                     status = STATUS_STOPPED
                     break
             if settings[S_REST_ENERGY] > 0.0 and steps % 64.0 == 0.0 and slug_record[R_FIRST_ARREST_T] >= 0.0:

@@ -15,6 +15,8 @@ import math
 
 import numpy as np
 
+from .workprecision import VERIFICATION_FAMILIES
+
 __all__ = ["ERROR_FLOOR", "FIGURES", "work_precision", "work_precision_worst", "convergence", "cost_growth",
            "skip_savings", "make_all"]
 
@@ -201,7 +203,7 @@ def work_precision_worst(ds):
                     marker="x", ms=6, color="0.3", ls="none")
             ax.plot(ds.candidate_wall_time.values[lib], _floor(ds.candidate_max_rel_error.values[lib]),
                     marker="s", ms=10, mfc="none", mec="k", mew=1.5, ls="none")
-        if "chosen_option" in ds:
+        if "chosen_option" in ds and fam not in VERIFICATION_FAMILIES:
             c = ds.sel(family=fam)
             n_el = float(c.chosen_n_elements)
             ax.plot(float(c.chosen_wall_time), max(float(c.chosen_max_rel_error), ERROR_FLOOR), marker="*", ms=14,

@@ -39,7 +39,6 @@ is printed with it.
 import argparse
 import itertools
 import json
-import math
 import os
 import platform
 import statistics
@@ -103,10 +102,7 @@ def charge_cases(mesh="paper"):
 
             kwargs.update(n_elements_gas=charge.PAPER_N_ELEMENTS_GAS, settings=SolverSettings(merge_dt=charge.PAPER_MERGE_DT))
             if shell == "bare":
-                r_charge = charge.charge_radius(charge.CHARGE_MASS, charge.TNT_SECTION5.density)
-                r_far = r_charge + charge.SHELL_THICKNESS + max(charge.DEFAULT_STANDOFFS)
-                r_outer = r_far + max(0.6, 0.6 * r_far)
-                kwargs["n_elements_air"] = int(math.ceil((r_outer - r_charge) / charge.PAPER_AIR_SPACING - 1e-9))
+                kwargs["n_elements_air"] = charge.air_element_count(charge.PAPER_AIR_SPACING)
             else:
                 kwargs["n_elements_sand"] = charge.PAPER_N_ELEMENTS_SAND
         cases.append((f"shell={shell}", kwargs))

@@ -216,13 +216,9 @@ def _fmt(value):
 
 def _default_air_elements():
     """The bare scene's air element count at the paper-mesh baseline (1 mm spacing)."""
-    from .scenes.charge import CHARGE_MASS, DEFAULT_STANDOFFS, PAPER_AIR_SPACING, SHELL_THICKNESS, charge_radius
-    from .materials.presets import TNT_SECTION5
+    from .scenes.charge import PAPER_AIR_SPACING, air_element_count
 
-    r_charge = charge_radius(CHARGE_MASS, TNT_SECTION5.density)
-    r_far = r_charge + SHELL_THICKNESS + max(DEFAULT_STANDOFFS)
-    r_outer = r_far + max(0.6, 0.6 * r_far)
-    return int(math.ceil((r_outer - r_charge) / PAPER_AIR_SPACING))
+    return air_element_count(PAPER_AIR_SPACING)
 
 
 def cell_kwargs(scene, settings):

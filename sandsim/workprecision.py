@@ -83,6 +83,7 @@ import math
 import statistics
 import time
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 import xarray as xr
@@ -410,12 +411,7 @@ def richardson(q_coarse, q_mid, q_fine, ratio=2.0, min_order=MIN_ORDER):
 
 def fitted_order(n_elements, errors):
     """Least-squares order p of ``error ∝ n^-p`` (the negative log-log slope); NaN with < 2 usable points."""
-    n = np.asarray(n_elements, dtype=float)
-    e = np.asarray(errors, dtype=float)
-    ok = np.isfinite(n) & np.isfinite(e) & (n > 0) & (e > 0)
-    if np.count_nonzero(ok) < 2:
-        return math.nan
-    return float(-np.polyfit(np.log(n[ok]), np.log(e[ok]), 1)[0])
+    return -fitted_exponent(n_elements, errors)
 
 
 def fitted_exponent(x, y):
@@ -464,33 +460,6 @@ def fixed_end_time(module, t_end):
         module.run_problem = original
 
 
-class _MeshCaptured(Exception):
-    def __init__(self, problem):
-        super().__init__("mesh captured")
-        self.problem = problem
-
-
-def mesh_of(module, call):
-    """The :class:`~sandsim.solver.mesh.Problem` a scene of ``module`` builds in ``call()``, without solving it.
-
-    ``module.run_problem`` is replaced for the call by a function that hands
-    the problem back at once.
-    """
-    original = module.run_problem
-
-    def capture(problem, *args, **kwargs):
-        raise _MeshCaptured(problem)
-
-    module.run_problem = capture
-    try:
-        call()
-    except _MeshCaptured as captured:
-        return captured.problem
-    finally:
-        module.run_problem = original
-    raise RuntimeError(f"{module.__name__} did not call run_problem")
-
-
 def gas_density_error(problem, x, rho, t_end):
     """Relative L1 density error of a Sod or Noh result against the exact solution.
 
@@ -526,32 +495,21 @@ class BaseSizes:
         self.sand = charge.PAPER_N_ELEMENTS_SAND
         self.sod = _default(gas_verification.run_sod, "n_elements")
         self.noh = _default(gas_verification.run_noh, "n_elements")
-        self._air = {}
-        self._air_geometry = {}
 
     def air(self, standoffs=STANDOFFS):
-        """Air elements of the bare charge at the paper spacing (``PAPER_AIR_SPACING``, 1 mm) for
-        ``standoffs``, over the air extent ``run_charge`` builds (stopped before its first step,
-        :func:`mesh_of`).
-        """
-        key = tuple(float(s) for s in standoffs)
-        if key not in self._air:
-            from .scenes import charge
+        """Air elements of the bare charge at the paper spacing (``PAPER_AIR_SPACING``, 1 mm) for ``standoffs``."""
+        from .scenes import charge
 
-            problem = mesh_of(charge, lambda: charge.run_charge("bare", standoffs=list(key), n_snapshots=0))
-            a = problem.arrays
-            first, last = int(a["body_first_el"][1]), int(a["body_last_el"][1])
-            x_air = a["x"][a["el_left"][first]: a["el_left"][last] + 2]
-            r_charge, r_outer = float(x_air[0]), float(x_air[-1])
-            self._air[key] = int(math.ceil((r_outer - r_charge) / charge.PAPER_AIR_SPACING - 1e-9))
-            self._air_geometry[key] = dict(r_charge=r_charge, r_outer=r_outer,
-                                           shell_thickness=_default(charge.run_charge, "shell_thickness"))
-        return self._air[key]
+        return charge.air_element_count(charge.PAPER_AIR_SPACING, standoffs)
 
     def air_geometry(self, standoffs=STANDOFFS):
-        """r_charge, r_outer of the bare air mesh and the shell thickness [m]."""
-        self.air(standoffs)
-        return self._air_geometry[tuple(float(s) for s in standoffs)]
+        """r_charge, r_outer of the bare air mesh and the shell thickness [m], as ``run_charge`` builds them."""
+        from .scenes import charge
+
+        r_charge = charge.charge_radius(charge.CHARGE_MASS, _default(charge.run_charge, "tnt").density)
+        thickness = _default(charge.run_charge, "shell_thickness")
+        return dict(r_charge=r_charge, r_outer=charge.air_outer_radius(r_charge + thickness + max(standoffs)),
+                    shell_thickness=thickness)
 
 
 def _scaled(n, scale):
@@ -963,18 +921,31 @@ def _within_here_and_finer(err, wall, limit):
     return within & np.flip(np.cumprod(np.flip(within | ~ran, axis=1), axis=1), axis=1).astype(bool)
 
 
+class _Case(NamedTuple):
+    """One case the defaults are chosen among: a ladder (option, level) or a candidate (level -1)."""
+
+    name: str
+    level: int
+    n_elements: float
+    cfl: float
+    merge_dt: float
+    wall_time: float
+    error: float
+    qualifies: bool
+
+
 def _cheapest(cases):
-    """The choice among ``cases`` (tuples ..., wall time [5], error [6], qualifies [7]) and whether one qualified.
+    """The choice among ``cases`` (:class:`_Case`) and whether one qualified.
 
     The cheapest qualifying case, except that qualifying cases within
     :data:`TIME_TIE` of its time are tied and the most accurate of them wins;
     with none qualifying, the most accurate case.
     """
-    good = [c for c in cases if c[7]]
+    good = [c for c in cases if c.qualifies]
     if not good:
-        return min(cases, key=lambda c: c[6]), 0
-    t_min = min(c[5] for c in good)
-    return min((c for c in good if c[5] <= TIME_TIE * t_min), key=lambda c: c[6]), 1
+        return min(cases, key=lambda c: c.error), 0
+    t_min = min(c.wall_time for c in good)
+    return min((c for c in good if c.wall_time <= TIME_TIE * t_min), key=lambda c: c.error), 1
 
 
 def choose_slug_defaults(ds, tolerance=None, families=("loose_slug", "dense_slug")):
@@ -999,22 +970,21 @@ def choose_slug_defaults(ds, tolerance=None, families=("loose_slug", "dense_slug
     wall = np.stack([ds.wall_time.sel(family=f).values for f in fams])
     ok = np.all([_within_here_and_finer(err[i], wall[i], limit) for i in range(len(fams))], axis=0)
     ran = np.all(np.isfinite(err) & np.isfinite(wall), axis=0)
-    cases = [(j, k, 0, 0, 0, float(wall[:, j, k].sum()), float(err[:, j, k].max()), bool(ok[j, k]))
-             for j, k in zip(*np.nonzero(ran))]
+    cases = [_Case(str(ds.option.values[j]), int(k), float(ds.n_elements.sel(family=fams[0]).values[j, k]),
+                   float(ds.cfl.sel(family=fams[0]).values[j, k]), 0.0, float(wall[:, j, k].sum()),
+                   float(err[:, j, k].max()), bool(ok[j, k])) for j, k in zip(*np.nonzero(ran))]
     best, within = _cheapest(cases)
-    j, k = best[0], best[1]
-    n_el = float(ds.n_elements.sel(family=fams[0]).values[j, k])
-    cfl = float(ds.cfl.sel(family=fams[0]).values[j, k])
+    n_el, cfl = best.n_elements, best.cfl
     scalar = lambda value, units, long_name: xr.DataArray(value, attrs=dict(units=units, long_name=long_name))
     return xr.Dataset(dict(
-        slug_chosen_option=xr.DataArray(str(ds.option.values[j]), attrs=dict(
+        slug_chosen_option=xr.DataArray(best.name, attrs=dict(
             units="", long_name=f"slug scene: cheapest ladder option with every slug family within "
                                 f"{SELECTION_MARGIN * tolerance:g} (joint choice of {', '.join(fams)})")),
-        slug_chosen_level=scalar(int(k), "1", "its level"),
+        slug_chosen_level=scalar(best.level, "1", "its level"),
         slug_chosen_n_elements=scalar(n_el, "1", "its element count"),
         slug_chosen_cfl=scalar(cfl, "1", "its CFL number"),
-        slug_chosen_wall_time=scalar(best[5], "s", "its wall time summed over the slug families"),
-        slug_chosen_max_rel_error=scalar(best[6], "1", "its largest trusted relative error over the slug families"),
+        slug_chosen_wall_time=scalar(best.wall_time, "s", "its wall time summed over the slug families"),
+        slug_chosen_max_rel_error=scalar(best.error, "1", "its largest trusted relative error over the slug families"),
         slug_chosen_within_tolerance=scalar(int(within), "1", "1: meets the selection limit"),
         slug_library_default_is_chosen=scalar(int(n_el == DEFAULT_N_ELEMENTS and math.isclose(cfl, DEFAULT_CFL)), "1",
                                               "1: the choice is run_slug's DEFAULT_N_ELEMENTS at DEFAULT_CFL"),
@@ -1059,10 +1029,9 @@ def choose_defaults(ds, tolerance=None):
         wall = ds.wall_time.sel(family=f).values
         ran = np.isfinite(err) & np.isfinite(wall)
         ok = _within_here_and_finer(err, wall, limit)
-        # (name, level, n_elements, cfl, merge_dt, wall, error, qualifies) of every case
         cases = []
         for j, k in zip(*np.nonzero(ran)):
-            cases.append((str(ds.option.values[j]), int(k), float(ds.n_elements.sel(family=f).values[j, k]),
+            cases.append(_Case(str(ds.option.values[j]), int(k), float(ds.n_elements.sel(family=f).values[j, k]),
                           float(ds.cfl.sel(family=f).values[j, k]) if "cfl" in ds else math.nan,
                           float(ds.merge_dt.sel(family=f).values[j, k]) if "merge_dt" in ds else math.nan,
                           float(wall[j, k]), float(err[j, k]), bool(ok[j, k])))
@@ -1072,34 +1041,35 @@ def choose_defaults(ds, tolerance=None):
                 e, t = float(ds.candidate_max_rel_error.values[i]), float(ds.candidate_wall_time.values[i])
                 if not (np.isfinite(e) and np.isfinite(t)):
                     continue
-                case = (str(ds.candidate.values[i]).split(":", 1)[1], -1, float(ds.candidate_n_elements.values[i]),
-                        float(ds.candidate_cfl.values[i]), float(ds.candidate_merge_dt.values[i]), t, e, e <= limit)
+                case = _Case(str(ds.candidate.values[i]).split(":", 1)[1], -1, float(ds.candidate_n_elements.values[i]),
+                             float(ds.candidate_cfl.values[i]), float(ds.candidate_merge_dt.values[i]), t, e, e <= limit)
                 cases.append(case)
                 if int(ds.candidate_is_library_default.values[i]):
                     library = case
         if library is None:
             kd = int(ds.default_level.sel(family=f))
             jd = list(ds.option.values).index("default")
-            library = ("default", kd, math.nan, math.nan, math.nan, float(wall[jd, kd]), float(err[jd, kd]),
-                       bool(err[jd, kd] <= limit))
+            library = _Case("default", kd, math.nan, math.nan, math.nan, float(wall[jd, kd]), float(err[jd, kd]),
+                            bool(err[jd, kd] <= limit))
         best, within_flag = _cheapest(cases)
-        out["option"].append(best[0])
-        out["level"].append(best[1])
-        out["n_elements"].append(best[2])
-        out["cfl"].append(best[3])
-        out["merge_dt"].append(best[4])
-        out["wall_time"].append(best[5])
-        out["max_rel_error"].append(best[6])
+        out["option"].append(best.name)
+        out["level"].append(best.level)
+        out["n_elements"].append(best.n_elements)
+        out["cfl"].append(best.cfl)
+        out["merge_dt"].append(best.merge_dt)
+        out["wall_time"].append(best.wall_time)
+        out["max_rel_error"].append(best.error)
         out["within"].append(within_flag)
-        out["default_wall_time"].append(library[5])
-        out["default_max_rel_error"].append(library[6])
-        out["default_within"].append(int(library[6] <= tolerance))
+        out["default_wall_time"].append(library.wall_time)
+        out["default_max_rel_error"].append(library.error)
+        out["default_within"].append(int(library.error <= tolerance))
         out["n_untrusted"].append(int(np.count_nonzero(np.isfinite(ds.reference.sel(family=f).values)
                                                        & (ds.trusted.sel(family=f).values == 0))))
-        out["speedup"].append(float(library[5] / best[5]))
-        same_setup = (best[0] == "default" and library[0] == LIBRARY_DEFAULTS and best[2] == library[2]
-                      and math.isclose(best[3], library[3]))  # the ladder's default option at the library's mesh
-        out["is_library"].append(int(best is library or best[0] == LIBRARY_DEFAULTS or same_setup))
+        out["speedup"].append(float(library.wall_time / best.wall_time))
+        # the ladder's default option at the library's mesh and CFL is the library defaults too
+        same_setup = (best.name == "default" and library.name == LIBRARY_DEFAULTS and best.n_elements == library.n_elements
+                      and math.isclose(best.cfl, library.cfl))
+        out["is_library"].append(int(best is library or best.name == LIBRARY_DEFAULTS or same_setup))
     D = ("family",)
     var = lambda data, units, long_name: xr.DataArray(np.asarray(data), dims=D, attrs=dict(units=units, long_name=long_name))
     return xr.Dataset(dict(
@@ -1452,7 +1422,7 @@ BARE_CANDIDATES = ((200, 1.0e-3), (300, 1.0e-3), (400, 1.0e-3), (300, 0.7e-3), (
 comes from the TNT mesh (100 gas elements: 2.4 % at any air spacing)."""
 
 
-def default_candidates(family, quick=False, sizes=None):
+def default_candidates(family, quick=False):
     """(name, description, scene keyword arguments) of the runs measured against the ladder's references.
 
     Always the library defaults (the scene called with the family's parameters
@@ -1462,27 +1432,31 @@ def default_candidates(family, quick=False, sizes=None):
     lib = [(LIBRARY_DEFAULTS, "library defaults", {})]
     if quick or family.kind != "charge":
         return lib
-    from .scenes.charge import DEFAULT_MESH
+    from .scenes.charge import DEFAULT_MESH, PAPER_N_ELEMENTS_GAS
 
     shell = family.params["shell"]
     out = list(lib)
     if shell == "bare":
-        geo = (sizes or BaseSizes()).air_geometry()
+        from .scenes.charge import air_element_count
+
         for n_gas, spacing in BARE_CANDIDATES:
-            n_air = int(math.ceil((geo["r_outer"] - geo["r_charge"]) / spacing - 1e-9))
+            n_air = air_element_count(spacing, STANDOFFS)
             out.append((f"bare_gas{n_gas}_air{spacing * 1e3:g}mm", f"{n_gas} gas, {spacing * 1e3:g} mm air "
                         f"({n_air} elements), the library's merge rule", dict(n_elements_gas=n_gas, n_elements_air=n_air)))
     else:
         lib_mesh = DEFAULT_MESH[shell]
         for n_sand, merge in SAND_CANDIDATES:
-            if n_sand == lib_mesh.n_elements_sand and math.isclose(merge, lib_mesh.merge_dt) and lib_mesh.n_elements_gas == 100:
+            if (n_sand, PAPER_N_ELEMENTS_GAS) == (lib_mesh.n_elements_sand, lib_mesh.n_elements_gas) and math.isclose(
+                    merge, lib_mesh.merge_dt):
                 continue  # the library defaults themselves
-            out.append((f"{shell}_gas100_sand{n_sand}_merge{merge:g}", f"100 gas + {n_sand} sand, merge_dt {merge:g} s",
-                        dict(n_elements_gas=100, n_elements_sand=n_sand, settings=SolverSettings(merge_dt=merge))))
+            out.append((f"{shell}_gas{PAPER_N_ELEMENTS_GAS}_sand{n_sand}_merge{merge:g}",
+                        f"{PAPER_N_ELEMENTS_GAS} gas + {n_sand} sand, merge_dt {merge:g} s",
+                        dict(n_elements_gas=PAPER_N_ELEMENTS_GAS, n_elements_sand=n_sand,
+                             settings=SolverSettings(merge_dt=merge))))
     return out
 
 
-def run_default_candidates(families, ds, repeats=3, quick=False, log=None, sizes=None):
+def run_default_candidates(families, ds, repeats=3, quick=False, log=None):
     """Run :func:`default_candidates` of the slug and charge families; errors vs ``ds.reference``.
 
     Returns a dataset on ``candidate`` (and ``candidate × quantity``): the
@@ -1493,7 +1467,6 @@ def run_default_candidates(families, ds, repeats=3, quick=False, log=None, sizes
     from .scenes.charge import run_charge
     from .scenes.slug import run_slug
 
-    sizes = sizes or BaseSizes()
     labels = list(ds.quantity.values)
     rows = []
     for fam in families:
@@ -1501,7 +1474,7 @@ def run_default_candidates(families, ds, repeats=3, quick=False, log=None, sizes
             continue
         ref = ds.reference.sel(family=fam.name)
         trusted = ds.trusted.sel(family=fam.name)
-        for name, description, over in default_candidates(fam, quick, sizes):
+        for name, description, over in default_candidates(fam, quick):
             if fam.kind == "slug":
                 call = lambda over=over: run_slug(**fam.params, record_profiles=False, **over)
             else:
@@ -1572,7 +1545,7 @@ def run_study(quick=False, repeats=None, families=None, tolerance=DEFAULT_TOLERA
     sizes = BaseSizes()
     raw = run_ladders(fams, repeats=repeats, log=log, sizes=sizes)
     ds = ladder_dataset(fams, raw, tolerance=tolerance, repeats=repeats)
-    ds = ds.merge(run_default_candidates(fams, ds, repeats=repeats, quick=quick, log=log, sizes=sizes))
+    ds = ds.merge(run_default_candidates(fams, ds, repeats=repeats, quick=quick, log=log))
     ds = ds.merge(choose_defaults(ds, tolerance)).merge(choose_slug_defaults(ds, tolerance))
     t_ladders = time.perf_counter() - start
     if skip:

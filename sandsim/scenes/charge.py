@@ -103,6 +103,20 @@ def charge_radius(mass, density):
     return (3.0 * mass / (4.0 * math.pi * density)) ** (1.0 / 3.0)
 
 
+def air_outer_radius(r_far):
+    """Outer radius [m] of the bare charge's air for a farthest gauge at ``r_far``: far enough that
+    the shock reflected at the edge cannot come back to that gauge before its positive phase ends."""
+    return r_far + max(0.6, 0.6 * r_far)
+
+
+def air_element_count(spacing, standoffs=DEFAULT_STANDOFFS, charge_mass=CHARGE_MASS, density=TNT_SECTION5.density,
+                 shell_thickness=SHELL_THICKNESS):
+    """Air elements of the bare charge at initial width ``spacing`` [m] (the count ``run_charge`` builds)."""
+    r_charge = charge_radius(charge_mass, density)
+    r_outer = air_outer_radius(r_charge + shell_thickness + max(standoffs))
+    return int(math.ceil((r_outer - r_charge) / spacing - 1e-9))
+
+
 def _sand_for(shell, rho_init, e, overrides):
     base = DRY_SAND_SECTION5 if shell == "dry" else WET_SAND_SECTION5
     changes = dict(overrides)
@@ -189,11 +203,9 @@ def run_charge(
     r_charge = charge_radius(charge_mass, tnt.density)
     r_shell = r_charge + shell_thickness
     gauge_r = r_shell + standoffs
-    # the air must reach so far that the shock reflected at its outer edge
-    # cannot come back to the farthest gauge before its positive phase ends
-    r_outer = gauge_r[-1] + max(0.6, 0.6 * gauge_r[-1])
+    r_outer = air_outer_radius(gauge_r[-1])
     if shell == "bare":
-        n_air_default = int(math.ceil((r_outer - r_charge) / mesh.air_spacing))
+        n_air_default = air_element_count(mesh.air_spacing, standoffs, charge_mass, tnt.density, shell_thickness)
         n_elements_air = n_air_default if n_elements_air is None else n_elements_air
         refinement = max(n_elements_gas / mesh.n_elements_gas, n_elements_air / n_air_default)
     else:

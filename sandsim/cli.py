@@ -16,6 +16,7 @@ import argparse
 import sys
 import textwrap
 import time
+from pathlib import Path
 
 from ._version import __version__
 
@@ -56,8 +57,10 @@ examples:
 exit status: 0 written, 1 scene unavailable or output not writable,
 2 bad input, 3 solver failure
 (no output file is written on failure).  The first run in a fresh
-environment compiles the solver (several seconds); set NUMBA_CACHE_DIR to a
-writable folder to keep the compiled code between runs.
+environment compiles the solver (about 15 s, announced on stderr); set
+NUMBA_CACHE_DIR to a writable folder to keep the compiled code between runs.
+Without --out, a run writes slug_rho<R>_e<E>_v<V>.nc or charge_<shell>.nc in
+the working directory; --out must end in .nc.
 """
 
 
@@ -89,7 +92,9 @@ def build_parser():
                       help="coefficient of restitution e [1], in (0, 1] (default: 0.9)")
     slug.add_argument("--v0", type=float, default=500.0, metavar="V",
                       help="impact speed v0 [m s-1], > 0 (default: 500)")
-    slug.add_argument("--out", required=True, metavar="PATH", help="output netCDF file (written atomically)")
+    slug.add_argument("--out", default=None, metavar="PATH.nc",
+                      help="output netCDF file, written atomically (default: slug_rho<R>_e<E>_v<V>.nc in the "
+                           "working directory)")
     slug.add_argument("--n-elements", type=int, default=None, metavar="N", help="number of elements (default: 240; paper: 120)")
     slug.add_argument("--cfl", type=float, default=None, metavar="C", help="CFL safety factor in (0, 1] (default: 0.25)")
     slug.add_argument("--mass-per-area", type=float, default=None, metavar="M",
@@ -120,7 +125,9 @@ def build_parser():
     charge.add_argument("--shell", choices=("bare", "dry", "wet"), required=True, help="charge surround")
     charge.add_argument("--standoff", type=float, nargs="+", default=None, metavar="S",
                         help="gauge stand-offs s [m] from the undeformed shell surface (default: the library's)")
-    charge.add_argument("--out", required=True, metavar="PATH", help="output netCDF file (written atomically)")
+    charge.add_argument("--out", default=None, metavar="PATH.nc",
+                        help="output netCDF file, written atomically (default: charge_<shell>.nc in the "
+                             "working directory)")
     charge.add_argument("--n-elements-gas", type=int, default=None, metavar="N",
                         help="elements in the detonation products (default: 100 dry/wet, 300 bare; paper: 100)")
     charge.add_argument("--n-elements-sand", type=int, default=None, metavar="N",
@@ -146,11 +153,25 @@ def _given(args, names):
     return {name: getattr(args, name) for name in names if getattr(args, name) is not None}
 
 
+def _output_path(out, default):
+    """The output path: ``out`` or ``default`` in the working directory; a ValueError unless it ends in .nc."""
+    path = Path(out) if out is not None else Path.cwd() / default
+    if path.suffix != ".nc":
+        raise ValueError(f"--out must name a netCDF file ending in .nc, got {str(out)!r}")
+    return path
+
+
+def _notice(message):
+    print(message, file=sys.stderr, flush=True)
+
+
 def _run_and_write(run, out):
     """Call ``run()``; write its dataset to ``out`` only when it succeeds."""
     from .io import write_netcdf
+    from .solver import integrate
     from .solver.integrate import SolverError
 
+    integrate.compile_notice = _notice
     start = time.perf_counter()
     try:
         ds = run()
@@ -178,14 +199,18 @@ def _cmd_slug(args):
     if args.viscosity_linear or args.viscosity_quadratic:
         kwargs["viscosity"] = ArtificialViscosity(linear=args.viscosity_linear, quadratic=args.viscosity_quadratic)
 
-    ds, code, elapsed = _run_and_write(lambda: run_slug(args.rho_init, args.e, args.v0, **kwargs), args.out)
+    try:
+        out = _output_path(args.out, f"slug_rho{args.rho_init:g}_e{args.e:g}_v{args.v0:g}.nc")
+    except ValueError as exc:
+        return _error(str(exc), EXIT_BAD_INPUT)
+    ds, code, elapsed = _run_and_write(lambda: run_slug(args.rho_init, args.e, args.v0, **kwargs), out)
     if code:
         return code
     print(
         f"slug rho_init={args.rho_init:g} e={args.e:g} v0={args.v0:g} m s-1: "
         f"I_ratio={float(ds['I_ratio']):.4f} p_plateau={float(ds['p_plateau']):.4g} Pa "
         f"t_pulse={float(ds['t_pulse']):.4g} s steps={int(_attr(ds, 'n_steps', -1))} "
-        f"solver {float(_attr(ds, 'wall_time_s')):.3g} s (call {elapsed:.3g} s) -> {args.out}"
+        f"solver {float(_attr(ds, 'wall_time_s')):.3g} s (call {elapsed:.3g} s) -> {out}"
     )
     return EXIT_OK
 
@@ -230,7 +255,11 @@ def _cmd_charge(args):
     if args.standoff is not None:
         kwargs["standoffs"] = list(args.standoff)
 
-    ds, code, elapsed = _run_and_write(lambda: run_charge(shell=args.shell, **kwargs), args.out)
+    try:
+        out = _output_path(args.out, f"charge_{args.shell}.nc")
+    except ValueError as exc:
+        return _error(str(exc), EXIT_BAD_INPUT)
+    ds, code, elapsed = _run_and_write(lambda: run_charge(shell=args.shell, **kwargs), out)
     if code:
         return code
     standoffs = ",".join(f"{s:g}" for s in args.standoff) if args.standoff else "default"
@@ -238,7 +267,7 @@ def _cmd_charge(args):
     print(
         f"charge shell={args.shell} standoffs=[{standoffs}] m: "
         f"{figures + ' ' if figures else ''}steps={int(_attr(ds, 'n_steps', -1))} "
-        f"solver {float(_attr(ds, 'wall_time_s')):.3g} s (call {elapsed:.3g} s) -> {args.out}"
+        f"solver {float(_attr(ds, 'wall_time_s')):.3g} s (call {elapsed:.3g} s) -> {out}"
     )
     return EXIT_OK
 

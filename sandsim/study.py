@@ -66,7 +66,8 @@ __all__ = [
 RUN_ATTRS = {
     "t_bin": ("s", "output interval of the recorded traces"),
     "n_steps": ("1", "number of time steps taken"),
-    "wall_time_s": ("s", "wall-clock time of the solver"),
+    "wall_time_s": ("s", "wall-clock time of the solver's time loop (JIT compilation excluded)"),
+    "compile_time_s": ("s", "wall-clock time spent compiling or loading the solver before this run (0: already compiled)"),
     "t_end": ("s", "simulated time at which the run stopped"),
     "slug_length": ("m", "slug length L = m / (rho rho_init)"),
 }

@@ -130,8 +130,63 @@ def test_charge_rejects_unknown_shell(tmp_path, capsys):
     assert "bare" in err and "wet" in err
 
 
-@pytest.mark.parametrize("argv", [[], ["slug"]])
+@pytest.mark.parametrize("argv", [[], ["charge"]])
 def test_missing_arguments_exit_2(argv, capsys):
-    """No subcommand, or a subcommand without --out, is a usage error (exit 2)."""
+    """No subcommand, or `charge` without --shell, is a usage error (exit 2)."""
     assert cli.main(argv) == 2
     assert "sandsim" in capsys.readouterr().err
+
+
+def test_slug_without_out_writes_default_file_in_working_directory(tmp_path, monkeypatch, capsys):
+    """No --out: the run writes slug_rho<R>_e<E>_v<V>.nc in the working directory and names it."""
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["slug", "--rho-init", "0.6", "--e", "0.01", "--v0", "500", "--n-elements", "40"]) == 0
+    expected = tmp_path / "slug_rho0.6_e0.01_v500.nc"
+    assert list(tmp_path.iterdir()) == [expected]
+    assert str(expected) in capsys.readouterr().out
+    with xr.open_dataset(expected) as ds:
+        assert ds.attrs["rho_init"] == 0.6
+
+
+@pytest.mark.parametrize("scene", [["slug"], ["charge", "--shell", "dry"]])
+@pytest.mark.parametrize("name", ["x.csv", "x.h5", "x", "x.nc.tmp"])
+def test_out_without_nc_extension_is_bad_input(tmp_path, capsys, scene, name):
+    """--out that does not end in .nc is exit 2 before any work, naming the value; nothing is written."""
+    code = cli.main([*scene, "--out", str(tmp_path / name)])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "--out" in err and name in err and ".nc" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_dataset_separates_solver_time_from_compile_time(tmp_path):
+    """wall_time_s is the time loop only; compile_time_s is recorded on its own (0 once compiled)."""
+    import sandsim
+
+    ds = sandsim.run_slug(0.1, 0.9, 500.0, n_elements=40)
+    again = sandsim.run_slug(0.1, 0.9, 500.0, n_elements=40)
+    for run in (ds, again):
+        assert run.attrs["wall_time_s"] > 0
+        assert run.attrs["compile_time_s"] >= 0
+    assert again.attrs["compile_time_s"] == 0.0
+
+
+def test_compile_notice_is_printed_before_compiling(monkeypatch):
+    """The notice announces a compilation (nothing compiled, no numba cache) before it starts, once."""
+    from sandsim.solver import integrate
+
+    events = []
+
+    class UncompiledKernel:
+        signatures = []
+        _cache = None  # no cache index: kernel_is_cached is False
+
+        def compile(self, signature):
+            events.append("compile")
+            self.signatures = [signature]
+
+    kernel = UncompiledKernel()
+    monkeypatch.setattr(integrate, "compile_notice", events.append)
+    assert integrate.compile_kernel((1.0,), kernel) >= 0.0
+    assert integrate.compile_kernel((1.0,), kernel) == 0.0
+    assert len(events) == 2 and events[0].startswith("compiling the solver (once, about ") and events[1] == "compile"

@@ -382,7 +382,7 @@ def run_charge(
         n_elements=int(n_el), cfl=settings.cfl, dt_growth=settings.dt_growth, volume_limit=settings.volume_limit,
         viscosity_gas_linear=gas_viscosity.linear, viscosity_gas_quadratic=gas_viscosity.quadratic,
         viscosity_sand_linear=sand_viscosity.linear, viscosity_sand_quadratic=sand_viscosity.quadratic,
-        t_bin=t_bin, t_end=stats["time"], n_steps=stats["n_steps"], wall_time_s=stats["wall_time_s"],
+        t_bin=t_bin, t_end=stats["time"], n_steps=stats["n_steps"], wall_time_s=stats["wall_time_s"], compile_time_s=stats["compile_time_s"],
         n_merges=stats["n_merges"], merge_dt=settings.merge_dt, n_elements_final=stats["n_elements_final"],
         sandsim_version=__version__,
     )

@@ -311,7 +311,7 @@ def run_slug(
         kappa=sand.kappa, pore_fluid_density=sand.pore_fluid_density, consolidation=sand.consolidation,
         n_elements=int(n_elements), cfl=settings.cfl, dt_growth=settings.dt_growth, volume_limit=settings.volume_limit,
         viscosity_linear=viscosity.linear, viscosity_quadratic=viscosity.quadratic, t_bin=t_bin,
-        n_steps=stats["n_steps"], wall_time_s=stats["wall_time_s"], sandsim_version=__version__,
+        n_steps=stats["n_steps"], wall_time_s=stats["wall_time_s"], compile_time_s=stats["compile_time_s"], sandsim_version=__version__,
         t_end=stats["time"],
     )
     if sand.consolidation == "drucker_prager":

@@ -3,6 +3,7 @@
 import time
 from dataclasses import asdict, dataclass, replace
 
+import numba
 import numpy as np
 
 from ..validation import check_int, check_positive, check_range
@@ -98,6 +99,46 @@ class Recorder:
         self.n_bins += extra
 
 
+COMPILE_NOTICE_SECONDS = 12
+"""About how long the first compilation of the kernel takes on a 2-core machine [s]."""
+
+compile_notice = None
+"""Called with a one-line message before the kernel is compiled (None: silent).
+
+The CLI sets it so that a user knows why the first run is slow; the library
+itself prints nothing.
+"""
+
+
+def kernel_is_cached(kernel):
+    """Whether numba's on-disk cache holds a kernel compiled from these sources.
+
+    Reads numba's cache index (the index is discarded by numba when the
+    sources change, so a stale cache counts as none); any surprise in numba's
+    internals counts as no cache, which at worst prints the notice needlessly.
+    """
+    try:
+        return bool(kernel._cache._cache_file._load_index())
+    except Exception:
+        return False
+
+
+def compile_kernel(arguments, kernel=K.advance):
+    """Compile (or load from numba's cache) the kernel for ``arguments``; return the seconds spent.
+
+    Done before the time loop so that a dataset's ``wall_time_s`` measures the
+    solver only and the one-off compilation is recorded on its own
+    (``compile_time_s``, 0 once the kernel is compiled in this process).
+    """
+    if kernel.signatures:
+        return 0.0
+    if compile_notice is not None and not kernel_is_cached(kernel):
+        compile_notice(f"compiling the solver (once, about {COMPILE_NOTICE_SECONDS} s)...")
+    start = time.perf_counter()
+    kernel.compile(tuple(numba.typeof(arg) for arg in arguments))
+    return time.perf_counter() - start
+
+
 def run_problem(problem, settings, recorder, stop_mode, t_end, dt_first, wall_node=-1, wall_x=0.0, dt_max=None,
                 max_bins=2_000_000, t_resolve=0.0, rest_energy=0.0, rest_momentum=0.0):
     """Integrate ``problem`` until its stop criterion; return run statistics.
@@ -137,10 +178,9 @@ def run_problem(problem, settings, recorder, stop_mode, t_end, dt_first, wall_no
     clock = np.zeros(K.N_CLOCK)
     clock[K.C_N_ELEMENTS] = n_el
     energy = np.zeros(K.N_ENERGY)
-    wall_time = 0.0
-    while True:
-        start = time.perf_counter()
-        status = K.advance(
+
+    def kernel_arguments():
+        return (
             a["x"], a["v"], a["node_mass"], a["node_fixed"], a["force"],
             a["el_left"], a["el_mat"], a["el_mass"], a["el_vol0"], a["el_vol"], a["el_energy"], a["el_pgas"],
             a["el_sig_r"], a["el_sig_t"], a["el_q"], a["el_sc_r"], a["el_sc_t"], a["el_sd_r"], a["el_sd_t"], a["el_mu"], a["el_dt"], a["el_origin"], a["el_cum"],
@@ -150,6 +190,12 @@ def run_problem(problem, settings, recorder, stop_mode, t_end, dt_first, wall_no
             recorder.gauge_r, recorder.gauge_body, recorder.gauge_state, recorder.gauge_bins,
             recorder.front_bins, recorder.snap_t, recorder.snap_rho, recorder.snap_v, recorder.snap_x, recorder.snap_count,
         )
+
+    compile_time = compile_kernel(kernel_arguments())
+    wall_time = 0.0
+    while True:
+        start = time.perf_counter()
+        status = K.advance(*kernel_arguments())
         wall_time += time.perf_counter() - start
         if status == K.STATUS_BUFFER_FULL:
             if recorder.n_bins >= max_bins:
@@ -185,6 +231,7 @@ def run_problem(problem, settings, recorder, stop_mode, t_end, dt_first, wall_no
         time=float(clock[K.C_TIME]),
         n_steps=int(clock[K.C_STEPS]),
         wall_time_s=wall_time,
+        compile_time_s=compile_time,
         energy=energy,
         n_elements_final=int(clock[K.C_N_ELEMENTS]),
         n_merges=int(clock[K.C_N_MERGES]),

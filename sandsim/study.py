@@ -212,11 +212,11 @@ def physics_source_hash() -> str:
     """SHA-256 of the sandsim sources that decide a simulation's result.
 
     Covers ``solver/``, ``scenes/``, ``materials/``, ``reference/``,
-    ``validation.py`` and ``_version.py`` — not plotting, I/O or this module —
+    ``input_checks.py`` and ``_version.py`` — not plotting, I/O or this module —
     so that editing the physics reruns simulations and editing a plot does not.
     """
     root = Path(__file__).resolve().parent
-    files = [root / "validation.py", root / "_version.py"]
+    files = [root / "input_checks.py", root / "_version.py"]
     for sub in ("solver", "scenes", "materials", "reference"):
         files.extend((root / sub).rglob("*.py"))
     return source_hash([f for f in files if f.is_file()])

@@ -6,7 +6,7 @@ ideal gas (Eqs. 5.1-5.2).  All values SI.
 
 from dataclasses import asdict, dataclass, replace
 
-from ..validation import check_choice, check_positive, check_range
+from ..input_checks import check_choice, check_positive, check_range
 from .granular import RHO_BAR_MAX
 
 CONSOLIDATION_MODELS = ("elastic", "drucker_prager")

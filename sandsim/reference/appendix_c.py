@@ -11,7 +11,7 @@ and the impact is perfectly plastic, I_t = I_0 = m v0.  Accurate only for
 ρ̄_init << ρ̄_crit (the paper's Fig. 9a shows it failing for dense sand).
 """
 
-from ..validation import check_positive, check_range
+from ..input_checks import check_positive, check_range
 
 
 def _checked(rho_s, rho_init, rho_crit, v0):

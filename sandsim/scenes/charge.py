@@ -44,7 +44,7 @@ from ..materials.presets import AIR_SECTION5, DRY_SAND_SECTION5, TNT_SECTION5, W
 from ..solver import kernel as K
 from ..solver.integrate import Recorder, SolverSettings, dissipated_energy, run_problem, stored_energy
 from ..solver.mesh import ArtificialViscosity, Body, build_problem, initial_stable_step
-from ..validation import check_choice, check_int, check_number, check_positive, check_range
+from ..input_checks import check_choice, check_int, check_number, check_positive, check_range
 
 SHELLS = ("bare", "dry", "wet")
 DEFAULT_STANDOFFS = (0.1, 0.2, 0.3, 0.5, 0.7, 0.9)
@@ -148,6 +148,7 @@ def run_charge(
     t_bin=1e-6,
     t_end=20e-3,
     n_snapshots=40,
+    stop="scene",
     **sand_overrides,
 ):
     """Run a §5 charge scene and return an ``xarray.Dataset``.
@@ -169,6 +170,11 @@ def run_charge(
     gas_viscosity, sand_viscosity : :class:`ArtificialViscosity` coefficients
     settings / cfl : solver settings; t_bin : output interval [s]
     t_end : time limit [s]; reaching it before the stop criterion is an error
+        unless ``stop="time"``
+    stop : ``"scene"`` (default) ends the run when every gauge has seen the
+        sand's trailing edge pass (shells) or the end of the positive phase
+        (bare); ``"time"`` runs to ``t_end`` regardless, for studies that
+        compare runs at one instant
     sand_overrides : any other :class:`SandParameters` field (kappa, diameter, ...)
     """
     check_choice("shell", shell, SHELLS)
@@ -198,6 +204,7 @@ def run_charge(
         check_int("n_elements_air", n_elements_air, 2, 1_000_000)
     check_positive("t_bin", t_bin)
     check_positive("t_end", t_end)
+    check_choice("stop", stop, ("scene", "time"))
     check_int("n_snapshots", n_snapshots, 0, 10_000)
     standoffs = np.sort(standoffs)
     r_charge = charge_radius(charge_mass, tnt.density)
@@ -262,6 +269,8 @@ def run_charge(
     orig_out = slice(int(a["body_first_el"][1]), int(a["body_last_el"][1]) + 1)
     orig_nodes = a["x"][a["el_left"][orig_out.start]: a["el_left"][orig_out.stop - 1] + 2]
     r0_out = 0.5 * (orig_nodes[:-1] + orig_nodes[1:])
+    if stop == "time":
+        stop_mode = K.STOP_TIME
     stats = run_problem(problem, settings, recorder, stop_mode, t_end=t_end, dt_first=dt_first, dt_max=t_bin)
 
     n_used = int(math.ceil(stats["time"] / t_bin))

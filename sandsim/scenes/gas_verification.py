@@ -11,7 +11,7 @@ from ..materials.presets import GasParameters
 from ..solver import kernel as K
 from ..solver.integrate import Recorder, SolverSettings, run_problem
 from ..solver.mesh import Body, build_problem
-from ..validation import check_int, check_positive
+from ..input_checks import check_int, check_positive
 from .charge import CHARGE_GAS_VISCOSITY
 
 

@@ -34,7 +34,7 @@ from ..reference import appendix_c
 from ..solver import kernel as K
 from ..solver.integrate import Recorder, SolverSettings, dissipated_energy, run_problem, stored_energy
 from ..solver.mesh import NO_VISCOSITY, ArtificialViscosity, Body, build_problem
-from ..validation import check_int, check_positive, check_range
+from ..input_checks import check_choice, check_int, check_positive, check_range
 
 DEFAULT_MASS_PER_AREA = 8.0
 PAPER_N_ELEMENTS = 120
@@ -125,6 +125,18 @@ def _shock_width(snap_t, X, velocity, v0, length, low=0.01, high=0.99):
     return float(best), float(best_time)
 
 
+def stop_mode_for(stop, t_end):
+    """The kernel's stop mode for ``stop`` ("scene": None, the scene's own; "time": ``STOP_TIME``)."""
+    check_choice("stop", stop, ("scene", "time"))
+    if t_end is not None:
+        check_positive("t_end", t_end)
+    if stop == "time":
+        if t_end is None:
+            raise ValueError("stop='time' needs t_end [s], the time to run to")
+        return K.STOP_TIME
+    return None
+
+
 def validate_slug_inputs(sand, v0, mass_per_area, n_elements, settings, t_bin):
     sand.validate()
     check_positive("v0", v0)
@@ -148,6 +160,8 @@ def run_slug(
     cfl=None,
     t_bin=None,
     record_profiles=True,
+    stop="scene",
+    t_end=None,
     **sand_overrides,
 ):
     """Run the §4 slug impact and return an ``xarray.Dataset``.
@@ -166,6 +180,12 @@ def run_slug(
         ``DEFAULT_CFL`` = 0.25); ``cfl`` overrides its CFL number
     t_bin : output interval [s] (default: 1/1500 of the estimated pulse)
     record_profiles : record velocity/density snapshots (Figs. 7-9)
+    stop : ``"scene"`` (default) ends the run when the slug has left the target
+        or come to rest on it (a time limit of 200 pulse lengths is then an
+        error); ``"time"`` runs to ``t_end`` regardless, for studies that
+        compare runs at one instant
+    t_end : end time [s] for ``stop="time"`` (required there); with
+        ``stop="scene"`` an optional time limit
 
     Returns
     -------
@@ -179,7 +199,7 @@ def run_slug(
     unknown = set(sand_overrides) - set(SandParameters.__dataclass_fields__)
     if unknown:
         raise ValueError(f"unknown slug parameter(s) {sorted(unknown)}; valid: {sorted(SandParameters.__dataclass_fields__)}")
-    from ..validation import check_number
+    from ..input_checks import check_number
 
     rho_init = check_number("rho_init", rho_init)
     e = check_number("e", e)
@@ -189,6 +209,7 @@ def run_slug(
     if cfl is not None:
         settings = settings.replace(cfl=cfl)
     validate_slug_inputs(sand, v0, mass_per_area, n_elements, settings, t_bin)
+    stop_mode = stop_mode_for(stop, t_end)
     if not isinstance(viscosity, ArtificialViscosity):
         raise ValueError(f"viscosity={viscosity!r} must be an ArtificialViscosity")
     check_range("viscosity.linear", viscosity.linear, 0.0, 10.0, low_open=False)
@@ -215,7 +236,8 @@ def run_slug(
     a = problem.arrays
     x0 = a["x"].copy()
     mass_total = float(np.sum(a["el_mass"]))
-    stats = run_problem(problem, settings, recorder, K.STOP_SLUG, t_end=200.0 * t_est, dt_first=dt_first,
+    stats = run_problem(problem, settings, recorder, K.STOP_SLUG if stop_mode is None else stop_mode,
+                        t_end=200.0 * t_est if t_end is None else t_end, dt_first=dt_first,
                         wall_node=n_elements, wall_x=0.0, dt_max=t_est / 100.0,
                         t_resolve=IMPACT_TRANSIENT_BINS * t_bin,
                         rest_energy=REST_ENERGY_FRACTION * 0.5 * mass_total * v0**2,

@@ -6,7 +6,7 @@ from dataclasses import asdict, dataclass, replace
 import numba
 import numpy as np
 
-from ..validation import check_int, check_positive, check_range
+from ..input_checks import check_int, check_positive, check_range
 from . import kernel as K
 
 

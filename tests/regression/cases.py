@@ -83,15 +83,8 @@ def case_inputs(name):
 
 
 def run_charge_to(t_end, **kw):
-    """``sandsim.run_charge(**kw)`` run to the fixed end time ``t_end`` [s] (no stop criterion).
-
-    The only place the regression cases reach past the public interface.
-    """
-    from sandsim.scenes import charge
-    from sandsim.workprecision import fixed_end_time
-
-    with fixed_end_time(charge, t_end):
-        return sandsim.run_charge(**kw)
+    """``sandsim.run_charge(**kw)`` run to the fixed end time ``t_end`` [s] (no stop criterion)."""
+    return sandsim.run_charge(t_end=t_end, stop="time", **kw)
 
 
 def _numeric_attr(value):

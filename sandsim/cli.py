@@ -13,6 +13,7 @@ On a non-zero status no output file is written.
 """
 
 import argparse
+import os
 import sys
 import textwrap
 import time
@@ -154,10 +155,19 @@ def _given(args, names):
 
 
 def _output_path(out, default):
-    """The output path: ``out`` or ``default`` in the working directory; a ValueError unless it ends in .nc."""
+    """The output path: ``out`` or ``default`` in the working directory.
+
+    Checked before any work: a ValueError unless it ends in .nc and can be
+    written (not a directory; its folder, where it exists, writable).
+    """
     path = Path(out) if out is not None else Path.cwd() / default
     if path.suffix != ".nc":
         raise ValueError(f"--out must name a netCDF file ending in .nc, got {str(out)!r}")
+    if path.is_dir():
+        raise ValueError(f"--out={str(path)!r} is a directory; name a file ending in .nc")
+    folder = next((p for p in path.resolve().parents if p.exists()), None)
+    if folder is None or not os.access(folder, os.W_OK | os.X_OK):
+        raise ValueError(f"--out={str(path)!r}: the folder {str(folder)!r} is not writable")
     return path
 
 
@@ -262,7 +272,8 @@ def _cmd_charge(args):
     ds, code, elapsed = _run_and_write(lambda: run_charge(shell=args.shell, **kwargs), out)
     if code:
         return code
-    standoffs = ",".join(f"{s:g}" for s in args.standoff) if args.standoff else "default"
+    # the dataset's own stand-off order, which the per-gauge values follow
+    standoffs = ",".join(f"{float(s):g}" for s in ds["standoff"].values) if "standoff" in ds.coords else "default"
     figures = _charge_summary(ds)
     print(
         f"charge shell={args.shell} standoffs=[{standoffs}] m: "

@@ -71,6 +71,9 @@ def write_netcdf(ds, path):
     valid-looking partial result under ``path``.
     """
     path = Path(path)
+    if path.is_symlink():
+        # write through the link: replacing it would turn a link into a regular file
+        path = Path(os.path.realpath(path))
     path.parent.mkdir(parents=True, exist_ok=True)
     ds = ds.copy()
     ds.attrs = netcdf_safe_attrs(ds.attrs)

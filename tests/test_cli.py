@@ -190,3 +190,42 @@ def test_compile_notice_is_printed_before_compiling(monkeypatch):
     assert integrate.compile_kernel((1.0,), kernel) >= 0.0
     assert integrate.compile_kernel((1.0,), kernel) == 0.0
     assert len(events) == 2 and events[0].startswith("compiling the solver (once, about ") and events[1] == "compile"
+
+
+def test_charge_summary_pairs_values_with_their_standoffs(tmp_path, capsys):
+    """Unsorted --standoff: the summary labels follow the dataset's order, as the values do."""
+    out = tmp_path / "dry.nc"
+    assert cli.main(["charge", "--shell", "dry", "--standoff", "0.3", "0.1", "--n-elements-gas", "20",
+                     "--n-elements-sand", "40", "--out", str(out)]) == 0
+    summary = capsys.readouterr().out
+    with xr.open_dataset(out) as ds:
+        labels = ",".join(f"{float(s):g}" for s in ds["standoff"].values)
+        arrivals = ",".join(f"{float(v):.4g}" for v in ds["t_arrival"].values)
+    assert f"standoffs=[{labels}]" in summary
+    assert f"t_arrival=[{arrivals}]" in summary
+
+
+def test_unwritable_out_is_refused_before_the_run(tmp_path, capsys):
+    """An --out that is a directory, or in a read-only folder, is exit 2 before any work."""
+    import os
+
+    (tmp_path / "dir.nc").mkdir()
+    assert cli.main(["slug", "--out", str(tmp_path / "dir.nc")]) == 2
+    assert "directory" in capsys.readouterr().err
+    if os.geteuid() != 0:  # root may write anywhere
+        locked = tmp_path / "locked"
+        locked.mkdir(mode=0o500)
+        assert cli.main(["slug", "--out", str(locked / "x.nc")]) == 2
+        assert "not writable" in capsys.readouterr().err
+
+
+def test_symlinked_out_is_written_through(tmp_path):
+    """A symlinked --out stays a link; the file it points to receives the result."""
+    target = tmp_path / "real.nc"
+    target.write_bytes(b"old")
+    link = tmp_path / "link.nc"
+    link.symlink_to(target)
+    assert cli.main(["slug", "--rho-init", "0.6", "--e", "0.01", "--n-elements", "40", "--out", str(link)]) == 0
+    assert link.is_symlink()
+    with xr.open_dataset(target) as ds:
+        assert ds.attrs["rho_init"] == 0.6

@@ -342,16 +342,16 @@ def test_charge_figures_cope_with_a_missing_shell():
 
 def test_kingery_bulmash_overlay_uses_charge_radius_plus_standoff():
     ds = study.collect_charge({"bare": fake_charge("bare")})
-    radii = plots._gauge_radius(ds, "bare")
+    radii = plots.paper._gauge_radius(ds, "bare")
     r_charge = (3 * 0.454 / (4 * math.pi * 1600.0)) ** (1 / 3)
     np.testing.assert_allclose(radii, r_charge + np.array([0.1, 0.3, 0.9]))  # fake bare: shell_thickness 0
     with_radius = fake_charge("bare").assign_coords(
         gauge_radius=("standoff", np.array([1.0, 2.0, 3.0]), dict(units="m", long_name="gauge radius")))
     collected = study.collect_charge({"bare": with_radius})
     assert collected["gauge_radius"].dims == ("shell", "standoff")
-    np.testing.assert_allclose(plots._gauge_radius(collected, "bare"), [1.0, 2.0, 3.0])
+    np.testing.assert_allclose(plots.paper._gauge_radius(collected, "bare"), [1.0, 2.0, 3.0])
     dry = study.collect_charge({"dry": fake_charge("dry")})
-    np.testing.assert_allclose(plots._gauge_radius(dry, "dry"), r_charge + 0.12 + np.array([0.1, 0.3, 0.9]))
+    np.testing.assert_allclose(plots.paper._gauge_radius(dry, "dry"), r_charge + 0.12 + np.array([0.1, 0.3, 0.9]))
 
 
 def test_unknown_figure_is_an_error():

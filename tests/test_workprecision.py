@@ -16,7 +16,8 @@ import xarray as xr
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from sandsim import plots_benchmark, workprecision as wp
+from sandsim.plots import work_precision as plots_wp
+from sandsim.quality import work_precision as wp
 from sandsim.io import write_netcdf
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -246,8 +247,8 @@ def test_quick_study_dataset_structure(quick_ds, tmp_path):
     with xr.open_dataset(path) as back:
         back = back.load()
     xr.testing.assert_allclose(back.value, ds.value)
-    figs = plots_benchmark.make_all(back)
-    assert set(figs) == set(plots_benchmark.FIGURES)
+    figs = plots_wp.make_all(back)
+    assert set(figs) == set(plots_wp.FIGURES)
     for fig in figs.values():
         assert fig.axes
     report = wp.full_report(back)
@@ -268,7 +269,7 @@ def test_script_quick_subset_and_replot(tmp_path, capsys):
     assert script.main(["--out", str(out), "--figures", str(figs), "--quick", "--families", "dense_slug,noh",
                         "--no-skip"]) == 0
     assert out.exists()
-    for stem in plots_benchmark.FIGURES:
+    for stem in plots_wp.FIGURES:
         assert (figs / f"{stem}.png").exists() and (figs / f"{stem}.pdf").exists()
     assert "Defaults chosen" in (figs / "benchmark_table.txt").read_text()
     (figs / "benchmark_cost.png").unlink()

@@ -18,13 +18,15 @@ PLOTS = config["plots"]
 SANDSIM_VERSION = sandsim.__version__
 # A change of the physics sources (solver, scenes, materials, reference) reruns the simulations.
 PHYSICS_HASH = study.physics_source_hash()
-PLOTS_HASH = study.source_hash([Path(plots.__file__), Path(study.__file__)])
-# A change of the collection code (sandsim/study.py) re-collects (simulations are not rerun).
-STUDY_HASH = study.source_hash([Path(study.__file__)])
-# A change of the quality-study code reruns the benchmark / stress targets.
 _PKG = Path(sandsim.__file__).parent
-QUALITY_HASH = study.source_hash([_PKG / name for name in ("workprecision.py", "stress.py", "plots_benchmark.py",
-                                                            "plots_stress.py")])
+STUDY_FILES = sorted((_PKG / "study").glob("*.py"))
+# A change of the figure code (sandsim/plots/paper.py) or of the grid bookkeeping redraws the figures.
+PLOTS_HASH = study.source_hash([_PKG / "plots" / "__init__.py", _PKG / "plots" / "paper.py"] + STUDY_FILES)
+# A change of the grid bookkeeping (sandsim/study/) re-collects (simulations are not rerun).
+STUDY_HASH = study.source_hash(STUDY_FILES)
+# A change of the quality-study code (sandsim/quality/ and its figures) reruns the quality targets.
+QUALITY_HASH = study.source_hash(sorted((_PKG / "quality").rglob("*.py"))
+                                 + [_PKG / "plots" / "work_precision.py", _PKG / "plots" / "robustness.py"])
 
 # numba caches compiled kernels; key the cache to the physics sources, since a cached kernel
 # does not notice edits to the modules it calls.  An explicit NUMBA_CACHE_DIR wins.

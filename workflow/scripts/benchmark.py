@@ -27,17 +27,18 @@ from pathlib import Path
 
 def draw(ds, figures, say):
     """Write every figure (PNG + PDF) and benchmark_table.txt into the folder ``figures``; returns the report."""
-    from sandsim import plots_benchmark, workprecision
+    from sandsim.plots import work_precision as plots_wp
+    from sandsim.quality import work_precision
 
     figures = Path(figures)
     figures.mkdir(parents=True, exist_ok=True)
     written = []
-    for stem, fig in plots_benchmark.make_all(ds).items():
+    for stem, fig in plots_wp.make_all(ds).items():
         for ext in ("png", "pdf"):
             path = figures / f"{stem}.{ext}"
             fig.savefig(path, dpi=150) if ext == "png" else fig.savefig(path)
             written.append(path)
-    report = workprecision.full_report(ds)
+    report = work_precision.full_report(ds)
     table = figures / "benchmark_table.txt"
     table.write_text(report)
     say("")
@@ -49,7 +50,8 @@ def draw(ds, figures, say):
 def run(out, figures, quick, repeats=None, families=None, skip=True, log=None, replot=False):
     import xarray as xr
 
-    from sandsim import io, workprecision
+    from sandsim import io
+    from sandsim.quality import work_precision
 
     log = log or sys.stdout
     say = lambda text: print(text, file=log, flush=True)
@@ -60,11 +62,11 @@ def run(out, figures, quick, repeats=None, families=None, skip=True, log=None, r
         # the choice is a function of the stored measurements: redo it with this version's rule
         ds = ds.drop_vars([v for v in ds.data_vars
                            if str(v).startswith(("chosen_", "library_default_", "n_untrusted", "slug_chosen_", "slug_library_"))])
-        ds = ds.merge(workprecision.choose_defaults(ds)).merge(workprecision.choose_slug_defaults(ds))
+        ds = ds.merge(work_precision.choose_defaults(ds)).merge(work_precision.choose_slug_defaults(ds))
         draw(ds, figures, say)
         return ds
     say(f"work-precision study ({'quick' if quick else 'full'}) -> {out}, figures in {figures}")
-    ds = workprecision.run_study(quick=quick, repeats=repeats, families=families, skip=skip, log=say)
+    ds = work_precision.run_study(quick=quick, repeats=repeats, families=families, skip=skip, log=say)
     io.write_netcdf(ds, out)
     draw(ds, figures, say)
     say(f"done in {time.perf_counter() - start:.1f} s; wrote {out}")

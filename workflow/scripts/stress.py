@@ -21,7 +21,9 @@ from pathlib import Path
 
 
 def run(out, figures_png, figures_pdf, quick, workers, timeout, log):
-    from sandsim import io, plots_stress, stress
+    from sandsim import io
+    from sandsim.plots import robustness as plots_rb
+    from sandsim.quality import robustness as stress
 
     start = time.perf_counter()
     cells = stress.build_cells(quick=quick)
@@ -39,7 +41,7 @@ def run(out, figures_png, figures_pdf, quick, workers, timeout, log):
     ds = stress.to_dataset(cells, results, config=config)
     ds.attrs["total_wall_time_s"] = elapsed
     io.write_netcdf(ds, out)
-    fig = plots_stress.stress_matrix(ds)
+    fig = plots_rb.stress_matrix(ds)
     fig.savefig(figures_png, dpi=150)
     fig.savefig(figures_pdf)
     summ = stress.summary(ds)

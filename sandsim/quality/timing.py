@@ -59,7 +59,7 @@ def machine_info():
     import numba
     import numpy
 
-    from ._version import __version__
+    from .._version import __version__
 
     try:
         usable = len(os.sched_getaffinity(0))
@@ -97,8 +97,8 @@ def charge_cases(mesh="paper"):
     for shell in CHARGE_SHELLS:
         kwargs = dict(shell=shell)
         if mesh == "paper":
-            from .scenes import charge
-            from .solver.integrate import SolverSettings
+            from ..scenes import charge
+            from ..solver.integrate import SolverSettings
 
             kwargs.update(n_elements_gas=charge.PAPER_N_ELEMENTS_GAS, settings=SolverSettings(merge_dt=charge.PAPER_MERGE_DT))
             if shell == "bare":
@@ -124,7 +124,7 @@ def load_run_charge():
     if run is not None:
         return run
     try:
-        from .scenes.charge import run_charge
+        from ..scenes.charge import run_charge
     except ImportError:
         return None
     return run_charge
@@ -223,7 +223,7 @@ def main(argv=None):
         parser.error(f"--repeats must be >= {MIN_REPEATS}")
 
     if args.scene == "slug":
-        from .scenes.slug import run_slug as run
+        from ..scenes.slug import run_slug as run
 
         cases = slug_cases(args.mesh)
     else:

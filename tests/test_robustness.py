@@ -11,8 +11,8 @@ import pytest
 import xarray as xr
 
 import sandsim
-from sandsim import stress
-from sandsim.stress import CLEAR_ERROR, FAIL, PASS, Cell
+from sandsim.quality import robustness as stress
+from sandsim.quality.robustness import CLEAR_ERROR, FAIL, PASS, Cell
 
 
 @pytest.fixture(scope="module")
@@ -163,7 +163,8 @@ def test_bare_charge_at_gamma_3_completes():
 
 def test_run_matrix_guard_dataset_and_figure(tmp_path):
     """One worker: a pass, a clear error, a duplicate (run once) and a timeout; then the dataset and figure."""
-    from sandsim import plots_stress, study
+    from sandsim import study
+    from sandsim.plots import robustness as plots_stress
     from sandsim.io import write_netcdf
 
     cells = [

@@ -15,7 +15,7 @@ import textwrap
 
 import numpy as np
 
-from .stress import CLEAR_ERROR, FAIL, PASS
+from ..quality.robustness import CLEAR_ERROR, FAIL, PASS
 
 STATUS_COLORS = {PASS: "#4daf4a", CLEAR_ERROR: "#ff9f1c", FAIL: "#d62728"}
 STATUS_TEXT = {PASS: "pass", CLEAR_ERROR: "clear-error", FAIL: "fail"}

@@ -216,7 +216,7 @@ def _fmt(value):
 
 def _default_air_elements():
     """The bare scene's air element count at the paper-mesh baseline (1 mm spacing)."""
-    from .scenes.charge import PAPER_AIR_SPACING, air_element_count
+    from ..scenes.charge import PAPER_AIR_SPACING, air_element_count
 
     return air_element_count(PAPER_AIR_SPACING)
 
@@ -226,7 +226,7 @@ def cell_kwargs(scene, settings):
 
     Settings a cell does not name take the paper-mesh baseline (module constants).
     """
-    from .scenes.charge import PAPER_MERGE_DT
+    from ..scenes.charge import PAPER_MERGE_DT
 
     kw = {}
     n_factor = 1.0
@@ -255,7 +255,7 @@ def cell_kwargs(scene, settings):
 
 def scene_kwargs(kw):
     """``cell_kwargs`` (JSON-serialisable) as the scene call takes them (merge_dt into SolverSettings)."""
-    from .solver.integrate import SolverSettings
+    from ..solver.integrate import SolverSettings
 
     kw = dict(kw)
     if "merge_dt" in kw:
@@ -288,7 +288,7 @@ def _nonfinite(ds, allowed):
 
 def classify_slug(ds):
     """(status, reason, metrics) of a completed slug run."""
-    from .scenes.slug import DEFAULT_MASS_PER_AREA
+    from ..scenes.slug import DEFAULT_MASS_PER_AREA
 
     reasons = []
     allowed = dict(shock_width="any", shock_width_time="any")
@@ -323,7 +323,7 @@ def classify_slug(ds):
 
 def classify_charge(ds):
     """(status, reason, metrics) of a completed charge run."""
-    from .scenes.charge import charge_radius
+    from ..scenes.charge import charge_radius
 
     shell = ds.attrs["shell"]
     fronts = ("r_gas", "r_leading", "r_trailing", "r_shock")
@@ -368,7 +368,7 @@ def classify_charge(ds):
 
 def classify_exception(exc):
     """(status, message) of a run that raised."""
-    from .solver.integrate import SolverError
+    from ..solver.integrate import SolverError
 
     text = f"{type(exc).__name__}: {exc}"
     if isinstance(exc, (SolverError, ValueError)) and str(exc).strip():
@@ -539,8 +539,8 @@ def to_dataset(cells, results, config=None):
     """The matrix as an ``xarray.Dataset`` on dims ``cell`` and ``axis`` (one row of the figure each)."""
     import xarray as xr
 
-    from ._version import __version__
-    from .io import provenance_attrs
+    from .._version import __version__
+    from ..io import provenance_attrs
 
     def var(values, dims, units, long_name, dtype=None, **extra):
         arr = np.asarray(values, dtype=dtype) if dtype is not None else np.asarray(values)
@@ -623,7 +623,7 @@ def to_dataset(cells, results, config=None):
                   f"{MASS_FLUX_TOL:g}; clear-error: SolverError/ValueError with a message; fail: anything else, "
                   "including timeouts and dead workers"),
     )
-    from .io import config_hash
+    from ..io import config_hash
 
     config = dict(config or {})
     ds.attrs["config"] = json.dumps(config, sort_keys=True)

@@ -215,7 +215,7 @@ def physics_source_hash() -> str:
     ``input_checks.py`` and ``_version.py`` — not plotting, I/O or this module —
     so that editing the physics reruns simulations and editing a plot does not.
     """
-    root = Path(__file__).resolve().parent
+    root = Path(__file__).resolve().parents[1]
     files = [root / "input_checks.py", root / "_version.py"]
     for sub in ("solver", "scenes", "materials", "reference"):
         files.extend((root / sub).rglob("*.py"))

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from .workprecision import VERIFICATION_FAMILIES
+from ..quality.work_precision import VERIFICATION_FAMILIES
 
 __all__ = ["ERROR_FLOOR", "FIGURES", "work_precision", "work_precision_worst", "convergence", "cost_growth",
            "skip_savings", "make_all"]

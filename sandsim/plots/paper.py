@@ -20,7 +20,7 @@ from typing import Callable
 
 import numpy as np
 
-from .study import nearest
+from ..study import nearest
 
 __all__ = [
     "FigureSpec",
@@ -527,7 +527,7 @@ def _gauge_radius(ds, shell):
 
 
 def _kb(ds, shell, radii):
-    from .reference.kingery_bulmash import kingery_bulmash
+    from ..reference.kingery_bulmash import kingery_bulmash
 
     mass = _scalar(ds, shell, "charge_mass")
     if mass is None:

@@ -88,10 +88,10 @@ from typing import NamedTuple
 import numpy as np
 import xarray as xr
 
-from ._version import __version__
-from .io import provenance_attrs
-from .solver.integrate import SolverSettings
-from .solver.mesh import ArtificialViscosity
+from ..._version import __version__
+from ...io import provenance_attrs
+from ...solver.integrate import SolverSettings
+from ...solver.mesh import ArtificialViscosity
 
 __all__ = [
     "STANDOFFS",
@@ -301,8 +301,8 @@ def study_families(quick=False):
     estimate), the finest being the paper's mesh, and two or three option
     sets per family.
     """
-    from .scenes.charge import CHARGE_GAS_VISCOSITY
-    from .scenes.slug import PAPER_N_ELEMENTS
+    from ...scenes.charge import CHARGE_GAS_VISCOSITY
+    from ...scenes.slug import PAPER_N_ELEMENTS
 
     gas_visc = CHARGE_GAS_VISCOSITY
     low_visc = (0.5 * gas_visc.linear, 0.5 * gas_visc.quadratic)
@@ -445,7 +445,7 @@ def fixed_end_time(module, t_end):
     Replaces ``module.run_problem`` by a wrapper that passes ``STOP_TIME`` and
     ``t_end``; everything else the scene does is unchanged.
     """
-    from .solver import kernel as K
+    from ...solver import kernel as K
 
     original = module.run_problem
 
@@ -468,7 +468,7 @@ def gas_density_error(problem, x, rho, t_end):
     the origin included (as in ``tests/test_gas_dynamics.py``).  Element
     widths are estimated from the centres (``np.gradient``).
     """
-    from .reference import noh_exact, sod_exact
+    from ...reference import noh_exact, sod_exact
 
     width = np.gradient(x)
     if problem == "sod":
@@ -488,7 +488,7 @@ class BaseSizes:
     """
 
     def __init__(self):
-        from .scenes import charge, gas_verification, slug
+        from ...scenes import charge, gas_verification, slug
 
         self.slug = slug.PAPER_N_ELEMENTS
         self.gas = charge.PAPER_N_ELEMENTS_GAS
@@ -498,13 +498,13 @@ class BaseSizes:
 
     def air(self, standoffs=STANDOFFS):
         """Air elements of the bare charge at the paper spacing (``PAPER_AIR_SPACING``, 1 mm) for ``standoffs``."""
-        from .scenes import charge
+        from ...scenes import charge
 
         return charge.air_element_count(charge.PAPER_AIR_SPACING, standoffs)
 
     def air_geometry(self, standoffs=STANDOFFS):
         """r_charge, r_outer of the bare air mesh and the shell thickness [m], as ``run_charge`` builds them."""
-        from .scenes import charge
+        from ...scenes import charge
 
         r_charge = charge.charge_radius(charge.CHARGE_MASS, _default(charge.run_charge, "tnt").density)
         thickness = _default(charge.run_charge, "shell_thickness")
@@ -518,8 +518,8 @@ def _scaled(n, scale):
 
 def case_kwargs(family, option, scale, sizes):
     """Keyword arguments of the scene call for ``family`` at level ``scale`` with ``option``."""
-    from .scenes.charge import CHARGE_GAS_VISCOSITY, CHARGE_SAND_VISCOSITY, PAPER_MERGE_DT
-    from .scenes.slug import DEFAULT_CFL
+    from ...scenes.charge import CHARGE_GAS_VISCOSITY, CHARGE_SAND_VISCOSITY, PAPER_MERGE_DT
+    from ...scenes.slug import DEFAULT_CFL
 
     if family.kind == "slug":
         kw = dict(family.params, n_elements=_scaled(sizes.slug, scale), record_profiles=False,
@@ -562,9 +562,9 @@ def cfl_step_estimate(family, kwargs, t_end, sizes):
     The ratio of the actual step count to this estimate shows what the step
     growth limit, the viscous and volume limits, and thinning elements cost.
     """
-    from .materials.presets import AIR_SECTION5, DRY_SAND_SECTION5, SAND_SECTION4, TNT_SECTION5, WET_SAND_SECTION5
-    from .scenes.charge import charge_radius, CHARGE_MASS, SHELL_THICKNESS
-    from .scenes.slug import DEFAULT_MASS_PER_AREA
+    from ...materials.presets import AIR_SECTION5, DRY_SAND_SECTION5, SAND_SECTION4, TNT_SECTION5, WET_SAND_SECTION5
+    from ...scenes.charge import charge_radius, CHARGE_MASS, SHELL_THICKNESS
+    from ...scenes.slug import DEFAULT_MASS_PER_AREA
 
     cfl = kwargs["settings"].cfl
     if family.kind == "slug":
@@ -587,7 +587,7 @@ def cfl_step_estimate(family, kwargs, t_end, sizes):
             dts.append(SHELL_THICKNESS / kwargs["n_elements_sand"] / math.sqrt(sand.kappa / sand.smeared_density))
         dt = min(dts)
     elif family.params["problem"] == "sod":
-        from .reference import sod_exact
+        from ...reference import sod_exact
 
         n = kwargs["n_elements"]
         x = np.linspace(0.0, 1.0, 20001)
@@ -605,9 +605,9 @@ def cfl_step_estimate(family, kwargs, t_end, sizes):
 
 def run_case(family, option, scale, sizes):
     """Run one case once; returns QoI values, steps, times and element count."""
-    from .scenes.charge import run_charge
-    from .scenes.gas_verification import run_noh, run_sod
-    from .scenes.slug import run_slug
+    from ...scenes.charge import run_charge
+    from ...scenes.gas_verification import run_noh, run_sod
+    from ...scenes.slug import run_slug
 
     kwargs = case_kwargs(family, option, scale, sizes)
     quantities = family_quantities(family)
@@ -662,9 +662,9 @@ def warm_up(kind, sizes):
 
     A tiny case (the solve itself takes milliseconds), so the time is the JIT.
     """
-    from .scenes import charge
-    from .scenes.gas_verification import run_sod
-    from .scenes.slug import run_slug
+    from ...scenes import charge
+    from ...scenes.gas_verification import run_sod
+    from ...scenes.slug import run_slug
 
     start = time.perf_counter()
     if kind == "slug":
@@ -959,7 +959,7 @@ def choose_slug_defaults(ds, tolerance=None, families=("loose_slug", "dense_slug
     ``slug_library_default_is_chosen`` (whether the choice is the library's
     ``DEFAULT_N_ELEMENTS`` at ``DEFAULT_CFL``).
     """
-    from .scenes.slug import DEFAULT_CFL, DEFAULT_N_ELEMENTS
+    from ...scenes.slug import DEFAULT_CFL, DEFAULT_N_ELEMENTS
 
     tolerance = ds.attrs.get("tolerance", DEFAULT_TOLERANCE) if tolerance is None else tolerance
     limit = SELECTION_MARGIN * tolerance
@@ -1170,9 +1170,9 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
     Full study: charges at the paper mesh (scale 1), slugs at 120 elements (library CFL); quick
     mode: charges at scale 1/4, slugs at 60.
     """
-    from .scenes import charge as charge_mod
-    from .scenes import slug as slug_mod
-    from .scenes.charge import PAPER_MERGE_DT as DEFAULT_MERGE_DT
+    from ...scenes import charge as charge_mod
+    from ...scenes import slug as slug_mod
+    from ...scenes.charge import PAPER_MERGE_DT as DEFAULT_MERGE_DT
 
     sizes = sizes or BaseSizes()
     fams = {f.name: f for f in families}
@@ -1432,12 +1432,12 @@ def default_candidates(family, quick=False):
     lib = [(LIBRARY_DEFAULTS, "library defaults", {})]
     if quick or family.kind != "charge":
         return lib
-    from .scenes.charge import DEFAULT_MESH, PAPER_N_ELEMENTS_GAS
+    from ...scenes.charge import DEFAULT_MESH, PAPER_N_ELEMENTS_GAS
 
     shell = family.params["shell"]
     out = list(lib)
     if shell == "bare":
-        from .scenes.charge import air_element_count
+        from ...scenes.charge import air_element_count
 
         for n_gas, spacing in BARE_CANDIDATES:
             n_air = air_element_count(spacing, STANDOFFS)
@@ -1464,8 +1464,8 @@ def run_default_candidates(families, ds, repeats=3, quick=False, log=None):
     calls, the steps, and the relative error of each QoI against the ladder's
     reference, with its maximum over the family's trusted QoIs.
     """
-    from .scenes.charge import run_charge
-    from .scenes.slug import run_slug
+    from ...scenes.charge import run_charge
+    from ...scenes.slug import run_slug
 
     labels = list(ds.quantity.values)
     rows = []

@@ -1,0 +1,1 @@
+"""Quality studies of the solver, outside the default study."""

@@ -69,16 +69,12 @@ merging, recording only what was asked, the implicit Bagnold update, and the
 bodies a scene does not model.  Where the "without" run is impractically slow
 (charges without merging) a time-limited comparison is made and labelled so.
 
-The one internal hook: to run a scene without its stop criterion,
-:func:`fixed_end_time` temporarily replaces the ``run_problem`` name inside a
-scene module by a wrapper that runs to a fixed time (``STOP_TIME``); the
-scene's set-up and post-processing are untouched.
+Runs without a scene's stop criterion call the scene with ``stop="time"`` and
+a fixed ``t_end``; its set-up and post-processing are the same.
 """
 
 from __future__ import annotations
 
-import contextlib
-import inspect
 import math
 import statistics
 import time
@@ -90,8 +86,7 @@ import xarray as xr
 
 from ..._version import __version__
 from ...io import provenance_attrs
-from ...solver.integrate import SolverSettings
-from ...solver.mesh import ArtificialViscosity
+from ... import ArtificialViscosity, SolverSettings
 
 __all__ = [
     "STANDOFFS",
@@ -104,7 +99,6 @@ __all__ = [
     "richardson",
     "fitted_order",
     "gas_density_error",
-    "fixed_end_time",
     "run_case",
     "run_ladders",
     "choose_defaults",
@@ -184,6 +178,15 @@ SLUG_FIXED_END_FACTOR = 3.0
 """Slug runs without the stop criterion end at this multiple of the larger
 pulse time scale (Eq. C.4 or an elastic round trip): the window ``run_slug``
 pre-allocates for its output."""
+
+GAS_N_ELEMENTS = 200
+"""Elements of the Sod and Noh problems at ladder scale 1."""
+GAS_T_END = dict(sod=0.2, noh=0.6)
+"""End times [s] of the Sod and Noh problems (the classical ones; their exact solutions are compared there)."""
+
+CHARGE_SNAPSHOTS = 40
+"""Snapshots a charge run records when not told otherwise (``run_charge``'s ``n_snapshots``): the
+"without" run of the snapshot skip entry."""
 
 MERGE_OFF_WINDOW = 0.6e-3
 """Charges with and without element merging are compared up to this time [s]
@@ -265,11 +268,6 @@ class Family:
     def levels(self, option):
         """Level indices run with ``option`` (coarsest first)."""
         return [k for k, s in enumerate(self.scales) if option.max_scale is None or s <= option.max_scale * (1 + 1e-9)]
-
-
-def _default(func, name):
-    """The default value of parameter ``name`` of ``func`` (read, not copied)."""
-    return inspect.signature(func).parameters[name].default
 
 
 def study_families(quick=False):
@@ -438,26 +436,15 @@ def relative_change(value, reference):
 # ---------------------------------------------------------------------------
 
 
-@contextlib.contextmanager
-def fixed_end_time(module, t_end):
-    """Within the block, scenes of ``module`` run to ``t_end`` [s] without their stop criterion.
+def slug_pulse_time_scale(sand, mass_per_area, v0):
+    """The larger of the slug's two pulse time scales [s], Eq. C.4 (loose sand) and an elastic round trip 2L/c.
 
-    Replaces ``module.run_problem`` by a wrapper that passes ``STOP_TIME`` and
-    ``t_end``; everything else the scene does is unchanged.
+    The same scales as ``run_slug`` sizes its output window with (three times the larger).
     """
-    from ...solver import kernel as K
-
-    original = module.run_problem
-
-    def run_to_fixed_time(problem, settings, recorder, stop_mode, *args, **kwargs):
-        kwargs["t_end"] = t_end
-        return original(problem, settings, recorder, K.STOP_TIME, *args, **kwargs)
-
-    module.run_problem = run_to_fixed_time
-    try:
-        yield
-    finally:
-        module.run_problem = original
+    length = mass_per_area / sand.smeared_density
+    c_elastic = math.sqrt(sand.kappa / (sand.rho_crit * sand.rho_solid + (1 - sand.rho_crit) * sand.pore_fluid_density))
+    t_c4 = mass_per_area * (1.0 - sand.rho_init / sand.rho_crit) / (v0 * sand.smeared_density)
+    return max(t_c4, 2.0 * length / c_elastic)
 
 
 def gas_density_error(problem, x, rho, t_end):
@@ -488,13 +475,13 @@ class BaseSizes:
     """
 
     def __init__(self):
-        from ...scenes import charge, gas_verification, slug
+        from ...scenes import charge, slug
 
         self.slug = slug.PAPER_N_ELEMENTS
         self.gas = charge.PAPER_N_ELEMENTS_GAS
         self.sand = charge.PAPER_N_ELEMENTS_SAND
-        self.sod = _default(gas_verification.run_sod, "n_elements")
-        self.noh = _default(gas_verification.run_noh, "n_elements")
+        self.sod = GAS_N_ELEMENTS
+        self.noh = GAS_N_ELEMENTS
 
     def air(self, standoffs=STANDOFFS):
         """Air elements of the bare charge at the paper spacing (``PAPER_AIR_SPACING``, 1 mm) for ``standoffs``."""
@@ -504,10 +491,11 @@ class BaseSizes:
 
     def air_geometry(self, standoffs=STANDOFFS):
         """r_charge, r_outer of the bare air mesh and the shell thickness [m], as ``run_charge`` builds them."""
+        from ... import TNT_SECTION5
         from ...scenes import charge
 
-        r_charge = charge.charge_radius(charge.CHARGE_MASS, _default(charge.run_charge, "tnt").density)
-        thickness = _default(charge.run_charge, "shell_thickness")
+        r_charge = charge.charge_radius(charge.CHARGE_MASS, TNT_SECTION5.density)
+        thickness = charge.SHELL_THICKNESS
         return dict(r_charge=r_charge, r_outer=charge.air_outer_radius(r_charge + thickness + max(standoffs)),
                     shell_thickness=thickness)
 
@@ -562,7 +550,7 @@ def cfl_step_estimate(family, kwargs, t_end, sizes):
     The ratio of the actual step count to this estimate shows what the step
     growth limit, the viscous and volume limits, and thinning elements cost.
     """
-    from ...materials.presets import AIR_SECTION5, DRY_SAND_SECTION5, SAND_SECTION4, TNT_SECTION5, WET_SAND_SECTION5
+    from ... import AIR_SECTION5, DRY_SAND_SECTION5, SAND_SECTION4, TNT_SECTION5, WET_SAND_SECTION5
     from ...scenes.charge import charge_radius, CHARGE_MASS, SHELL_THICKNESS
     from ...scenes.slug import DEFAULT_MASS_PER_AREA
 
@@ -605,9 +593,8 @@ def cfl_step_estimate(family, kwargs, t_end, sizes):
 
 def run_case(family, option, scale, sizes):
     """Run one case once; returns QoI values, steps, times and element count."""
-    from ...scenes.charge import run_charge
+    from ... import run_charge, run_slug
     from ...scenes.gas_verification import run_noh, run_sod
-    from ...scenes.slug import run_slug
 
     kwargs = case_kwargs(family, option, scale, sizes)
     quantities = family_quantities(family)
@@ -631,8 +618,8 @@ def run_case(family, option, scale, sizes):
     else:
         problem = family.params["problem"]
         runner = run_sod if problem == "sod" else run_noh
-        t_end = _default(runner, "t_end")
-        x, rho, _, stats = runner(**kwargs)
+        t_end = GAS_T_END[problem]
+        x, rho, _, stats = runner(**kwargs, t_end=t_end)
         wall = time.perf_counter() - start
         values = [gas_density_error(problem, x, rho, t_end)]
         out = dict(n_steps=int(stats["n_steps"]), solver_time=float(stats["wall_time_s"]), t_end=float(stats["time"]),
@@ -662,17 +649,15 @@ def warm_up(kind, sizes):
 
     A tiny case (the solve itself takes milliseconds), so the time is the JIT.
     """
-    from ...scenes import charge
+    from ... import run_charge, run_slug
     from ...scenes.gas_verification import run_sod
-    from ...scenes.slug import run_slug
 
     start = time.perf_counter()
     if kind == "slug":
         run_slug(0.1, 0.9, 500.0, n_elements=8, record_profiles=False)
     elif kind == "charge":
         sizes.air()  # reads the bare mesh (no solve)
-        with fixed_end_time(charge, 1e-6):
-            charge.run_charge("wet", n_elements_gas=4, n_elements_sand=8, n_snapshots=0)
+        run_charge("wet", n_elements_gas=4, n_elements_sand=8, n_snapshots=0, stop="time", t_end=1e-6)
     else:
         run_sod(8)
     return time.perf_counter() - start
@@ -1170,9 +1155,9 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
     Full study: charges at the paper mesh (scale 1), slugs at 120 elements (library CFL); quick
     mode: charges at scale 1/4, slugs at 60.
     """
-    from ...scenes import charge as charge_mod
-    from ...scenes import slug as slug_mod
+    from ... import SAND_SECTION4, run_charge, run_slug
     from ...scenes.charge import PAPER_MERGE_DT as DEFAULT_MERGE_DT
+    from ...scenes.slug import DEFAULT_MASS_PER_AREA
 
     sizes = sizes or BaseSizes()
     fams = {f.name: f for f in families}
@@ -1189,12 +1174,12 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
         if fam.params["shell"] == "bare" and "standoffs" in over:
             # the air mesh ends further in for fewer gauges: keep the level's spacing, not its count
             kw["n_elements_air"] = _scaled(sizes.air(over["standoffs"]), scale)
-        return lambda: charge_mod.run_charge(**kw)
+        return lambda: run_charge(**kw)
 
     def slug_call(fam, **over):
         kw = case_kwargs(fam, default_opt(fam), slug_scale, sizes)
         kw.update(over)
-        return lambda: slug_mod.run_slug(**kw)
+        return lambda: run_slug(**kw)
 
     def from_ladder(fam_name, opt_name, level_scale):
         if ladder_raw is None:
@@ -1236,10 +1221,9 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
     for name in slugs:
         fam = fams[name]
         t_with, ds_with = _median_call(slug_call(fam), repeats)
-        sand = slug_mod.SAND_SECTION4.replace(rho_init=fam.params["rho_init"], e=fam.params["e"])
-        t_fixed = SLUG_FIXED_END_FACTOR * max(slug_mod._pulse_scales(sand, slug_mod.DEFAULT_MASS_PER_AREA, fam.params["v0"]))
-        with fixed_end_time(slug_mod, t_fixed):
-            t_without, ds_without = _median_call(slug_call(fam), repeats)
+        sand = SAND_SECTION4.replace(rho_init=fam.params["rho_init"], e=fam.params["e"])
+        t_fixed = SLUG_FIXED_END_FACTOR * slug_pulse_time_scale(sand, DEFAULT_MASS_PER_AREA, fam.params["v0"])
+        t_without, ds_without = _median_call(slug_call(fam, stop="time", t_end=t_fixed), repeats)
         entries.append(SkipResult(
             f"stop_criterion_{name}", name, f"stop when the slug has left the target for good (t = {ds_with.attrs['t_end']:.3g} s) "
             f"vs a fixed end at {t_fixed:.3g} s", "measured", t_with, t_without, ds_with.attrs["n_steps"],
@@ -1248,8 +1232,7 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
     for name in charges:
         fam = fams[name]
         t_with, ds_with = base_charge(name)
-        with fixed_end_time(charge_mod, CHARGE_FIXED_END):
-            t_without, ds_without = _median_call(charge_call(fam), repeats)
+        t_without, ds_without = _median_call(charge_call(fam, stop="time", t_end=CHARGE_FIXED_END), repeats)
         what = "positive phase over at every gauge" if name == "bare" else "sand's trailing edge past the farthest gauge"
         entries.append(SkipResult(
             f"stop_criterion_{name}", name, f"stop when the {what} (t = {ds_with.attrs['t_end'] * 1e3:.2f} ms) vs a fixed "
@@ -1260,10 +1243,10 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
     # (c) element merging (time-limited), and extrapolated from the merge_dt ladder
     for name in [n for n in charges if n != "bare"]:
         fam = fams[name]
-        with fixed_end_time(charge_mod, MERGE_OFF_WINDOW):
-            t_with, ds_with = _median_call(charge_call(fam), repeats)
-            off = fam.default_option.settings(SolverSettings(merge_dt=0.0))
-            t_without, ds_without = _median_call(charge_call(fam, settings=off), repeats)
+        window = dict(stop="time", t_end=MERGE_OFF_WINDOW)
+        t_with, ds_with = _median_call(charge_call(fam, **window), repeats)
+        off = fam.default_option.settings(SolverSettings(merge_dt=0.0))
+        t_without, ds_without = _median_call(charge_call(fam, settings=off, **window), repeats)
         a, b = _qoi_values(fam, ds_with), _qoi_values(fam, ds_without)
         ch = _changes(a, b)
         ch = {k: v for k, v in ch.items() if np.isfinite(a[k]) and np.isfinite(b[k]) and b[k] != 0.0}
@@ -1308,7 +1291,7 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
             f"record_profiles_{name}", name, "record_profiles=False vs True (velocity/density snapshots)", "measured",
             t_with, t_without, ds_with.attrs["n_steps"], ds_without.attrs["n_steps"],
             changes=_changes(_qoi_values(fam, ds_without), _qoi_values(fam, ds_with))))
-    snapshots_default = _default(charge_mod.run_charge, "n_snapshots")
+    snapshots_default = CHARGE_SNAPSHOTS
     for name in [n for n in ("wet", "bare") if n in fams]:
         fam = fams[name]
         t_with, ds_with = base_charge(name)

@@ -1,0 +1,148 @@
+"""Grid values, chunk labels and chunk plans of a parameter study.
+
+Grid values and file names
+--------------------------
+Grid values are written in file names by :func:`format_value`, the shortest
+decimal that reads back to the same float (``100`` for 100.0, ``0.45`` for
+0.45), so ``float(format_value(x)) == x`` exactly.
+
+Stable chunks
+-------------
+Slug grid points are simulated in *chunks*: one job runs a list of ``v0``
+values for one ``(rho_init, e)`` pair and writes one netCDF file whose name
+lists those values (``v0~100_200_300.nc``), so every chunk file says what it
+holds.  :func:`plan_chunks` re-uses every chunk already on disk that holds a
+requested value, and groups only the values no chunk holds into new chunks.
+Adding one ``v0`` therefore creates one new one-point chunk per
+``(rho_init, e)`` pair and recomputes nothing else; a fresh grid is cut into
+sorted, balanced chunks of at most ``chunk_size`` values.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import re
+from decimal import Decimal
+from pathlib import Path
+
+import numpy as np
+
+_CHUNK_SEP = "_"
+_NUMBER = re.compile(r"^[0-9]+(\.[0-9]+)?$")
+
+
+def format_value(x) -> str:
+    """The shortest plain decimal that reads back to ``float(x)`` exactly.
+
+    >>> format_value(100.0), format_value(0.45), format_value(1e-5)
+    ('100', '0.45', '0.00001')
+    """
+    if isinstance(x, bool) or not isinstance(x, numbers.Real):
+        raise ValueError(f"grid value {x!r} must be a real number")
+    x = float(x)
+    if not math.isfinite(x) or x < 0:
+        raise ValueError(f"grid value {x!r} must be finite and >= 0 to be used in a file name")
+    text = format(Decimal(repr(x)).normalize(), "f")
+    if "." in text:
+        text = text.rstrip("0").rstrip(".")
+    return text or "0"
+
+
+def parse_values(label: str, sep: str = _CHUNK_SEP) -> list[float]:
+    """The values of a chunk label ``"100_200_300"`` (inverse of :func:`chunk_label`)."""
+    parts = label.split(sep)
+    if not parts or not all(_NUMBER.match(p) for p in parts):
+        raise ValueError(f"chunk label {label!r} is not a {sep!r}-separated list of plain decimals")
+    return [float(p) for p in parts]
+
+
+def chunk_label(values, sep: str = _CHUNK_SEP) -> str:
+    """The file-name label of a chunk: its sorted values joined by ``sep``."""
+    values = sorted(float(v) for v in values)
+    if len(set(values)) != len(values):
+        raise ValueError(f"chunk values {values} are not unique")
+    return sep.join(format_value(v) for v in values)
+
+
+def _balanced_groups(values, chunk_size, max_label_length):
+    """Split sorted ``values`` into ceil(n/chunk_size) near-equal runs, each label short enough."""
+    n = len(values)
+    if n == 0:
+        return []
+    n_groups = math.ceil(n / chunk_size)
+    while True:
+        bounds = np.linspace(0, n, n_groups + 1).round().astype(int)
+        groups = [tuple(values[a:b]) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+        if all(len(chunk_label(g)) <= max_label_length for g in groups) or n_groups >= n:
+            return groups
+        n_groups += 1
+
+
+def plan_chunks(requested, existing=(), chunk_size=10, max_label_length=200):
+    """Chunks (tuples of values) that together hold every requested value.
+
+    Parameters
+    ----------
+    requested : iterable of float
+        The values the study needs (order does not matter).
+    existing : iterable of iterables of float
+        Chunks already computed (e.g. from :func:`find_chunks`).
+    chunk_size : int
+        The most values a *new* chunk holds.
+    max_label_length : int
+        The longest :func:`chunk_label` of a new chunk (file names stay short).
+
+    Returns
+    -------
+    list of tuple of float
+        Existing chunks that hold a requested value not held by a chunk with a
+        larger overlap (chosen greedily, then sorted), followed by new chunks of the
+        remaining values, sorted and split into balanced groups.  Existing
+        chunks are never split or merged, so their files stay valid: adding a
+        value yields one new chunk and leaves every other chunk as it was.
+    """
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, numbers.Integral) or chunk_size < 1:
+        raise ValueError(f"chunk_size={chunk_size!r} must be an integer >= 1")
+    wanted = sorted({float(v) for v in requested})
+    pending = set(wanted)
+    chosen = []
+    candidates = sorted({tuple(sorted(float(v) for v in c)) for c in existing},
+                        key=lambda c: (-len(pending.intersection(c)), chunk_label(c)))
+    for chunk in candidates:
+        hit = pending.intersection(chunk)
+        if hit:
+            chosen.append(chunk)
+            pending -= hit
+    chosen.sort()
+    remaining = [v for v in wanted if v in pending]
+    return chosen + _balanced_groups(remaining, int(chunk_size), max_label_length)
+
+
+def find_chunks(directory, prefix="v0~", suffix=".nc"):
+    """Chunks already on disk in ``directory``: files named ``{prefix}{label}{suffix}``.
+
+    Temporary files of interrupted writes (``*.tmp``) and names that do not
+    parse are ignored.
+    """
+    directory = Path(directory)
+    if not directory.is_dir():
+        return []
+    found = []
+    for path in sorted(directory.iterdir()):
+        name = path.name
+        if not (name.startswith(prefix) and name.endswith(suffix)) or not path.is_file():
+            continue
+        try:
+            found.append(tuple(parse_values(name[len(prefix):len(name) - len(suffix)])))
+        except ValueError:
+            continue
+    return found
+
+
+def nearest(values, target):
+    """The element of ``values`` closest to ``target`` (ties: the first)."""
+    values = [float(v) for v in values]
+    if not values:
+        raise ValueError("nearest() of an empty list")
+    return min(values, key=lambda v: abs(v - float(target)))

@@ -1,4 +1,4 @@
-"""Stability stress matrix: every run completes or stops with a clear error.
+"""Robustness (stability) matrix: every run completes or stops with a clear error.
 
 The matrix sweeps extreme but valid inputs of both scenes one at a time around
 their defaults (each axis >= 5 values, log-spaced where natural), plus a few
@@ -26,10 +26,10 @@ cell past ``timeout`` seconds has its worker killed (by its own process
 handle) and replaced.  Identical cells (the defaults recur on several axes)
 run once.  Nothing here needs Snakemake::
 
-    from sandsim import stress
-    cells = stress.build_cells(quick=True)
-    results = stress.run_matrix(cells, max_workers=2, timeout=300)
-    ds = stress.to_dataset(cells, results)
+    from sandsim.quality import robustness
+    cells = robustness.build_cells(quick=True)
+    results = robustness.run_matrix(cells, max_workers=2, timeout=300)
+    ds = robustness.to_dataset(cells, results)
 
 Outputs allowed to be non-finite, by definition and not by accident:
 
@@ -255,7 +255,7 @@ def cell_kwargs(scene, settings):
 
 def scene_kwargs(kw):
     """``cell_kwargs`` (JSON-serialisable) as the scene call takes them (merge_dt into SolverSettings)."""
-    from ..solver.integrate import SolverSettings
+    from .. import SolverSettings
 
     kw = dict(kw)
     if "merge_dt" in kw:
@@ -368,7 +368,7 @@ def classify_charge(ds):
 
 def classify_exception(exc):
     """(status, message) of a run that raised."""
-    from ..solver.integrate import SolverError
+    from .. import SolverError
 
     text = f"{type(exc).__name__}: {exc}"
     if isinstance(exc, (SolverError, ValueError)) and str(exc).strip():
@@ -610,8 +610,7 @@ def to_dataset(cells, results, config=None):
     ds = xr.Dataset(data, coords=dict(cell=var(np.arange(len(cells)), "cell", "1", "cell index"),
                                       axis=var(np.arange(len(rows)), "axis", "1", "row index")))
     summ = summary_from_arrays(codes, energy, cells)
-    ds.attrs.update(provenance_attrs("sandsim stability stress matrix (issue #5): every run completes or stops "
-                                     "with a clear error"))
+    ds.attrs.update(provenance_attrs("sandsim robustness matrix: every run completes or stops with a clear error"))
     ds.attrs.update(
         sandsim_version=__version__,
         n_cells=len(cells), n_pass=summ["n_pass"], n_clear_error=summ["n_clear_error"], n_fail=summ["n_fail"],

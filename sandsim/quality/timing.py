@@ -1,4 +1,4 @@
-"""Timing benchmark of the solver: ``python -m sandsim.bench slug|charge``.
+"""Timing benchmark of the solver: ``python -m sandsim.bench slug|charge`` (entry point ``sandsim/bench.py``).
 
 Usage::
 
@@ -97,8 +97,8 @@ def charge_cases(mesh="paper"):
     for shell in CHARGE_SHELLS:
         kwargs = dict(shell=shell)
         if mesh == "paper":
+            from .. import SolverSettings
             from ..scenes import charge
-            from ..solver.integrate import SolverSettings
 
             kwargs.update(n_elements_gas=charge.PAPER_N_ELEMENTS_GAS, settings=SolverSettings(merge_dt=charge.PAPER_MERGE_DT))
             if shell == "bare":

@@ -185,7 +185,7 @@ def ladder_dataset(families, raw, tolerance=DEFAULT_TOLERANCE, repeats=3):
             solver_time=var(solver, D3, "s", "median time in the numba kernel (scene attribute wall_time_s)"),
             n_steps=var(steps, D3, "1", "time steps taken"),
             n_steps_cfl_estimate=var(steps_est, D3, "1", "steps at CFL x the stable step of the stiffest state "
-                                     "(see workprecision.cfl_step_estimate)"),
+                                     "(see sandsim.quality.work_precision.cases.cfl_step_estimate)"),
             n_elements=var(n_el, D3, "1", "elements in the mesh at the start (all bodies)"),
             n_merges=var(merges, D3, "1", "element merges during the run"),
             deterministic=var(determ, D3, "1", "1: all repeats gave identical QoIs and step counts; -1: not run"),
@@ -256,7 +256,7 @@ def run_study(quick=False, repeats=None, families=None, tolerance=DEFAULT_TOLERA
         trusted = {f: {q: bool(ds.trusted.sel(family=f, quantity=q)) for q in ds.quantity.values} for f in ds.family.values}
         ds = ds.merge(skip_dataset(entries, list(ds.quantity.values), trusted))
     elapsed = time.perf_counter() - start
-    ds.attrs.update(provenance_attrs("sandsim work-precision study: cost and accuracy of the solver's options (issue #5)"))
+    ds.attrs.update(provenance_attrs("sandsim work-precision study: cost and accuracy of the solver's options"))
     ds.attrs.update(
         quick=int(bool(quick)), repeats=int(repeats), tolerance=float(tolerance), min_order=MIN_ORDER,
         total_wall_time_s=elapsed, ladder_wall_time_s=t_ladders, sandsim_version=__version__,

@@ -183,7 +183,7 @@ def skip_table(ds):
 
 
 def full_report(ds):
-    """All tables, as printed by the benchmark script and written next to the figures."""
+    """All tables, as printed by the work-precision script and written next to the figures."""
     parts = [f"sandsim {ds.attrs.get('sandsim_version', '?')} work-precision study "
              f"({'quick' if int(ds.attrs.get('quick', 0)) else 'full'}, {int(ds.attrs.get('repeats', 1))} repeat(s), "
              f"{ds.attrs.get('cpu_count', '?')} CPU(s)); total {float(ds.attrs.get('total_wall_time_s', math.nan)):.0f} s",

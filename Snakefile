@@ -5,8 +5,8 @@
 #   snakemake --workflow-profile workflow/profiles/default            # local, 2 cores
 #   snakemake --workflow-profile workflow/profiles/slurm              # on a Slurm cluster
 #   snakemake --workflow-profile workflow/profiles/default --configfile config/ci.yaml
-#   snakemake --workflow-profile workflow/profiles/default benchmark    # issue 5: work precision
-#   snakemake --workflow-profile workflow/profiles/default stress       # issue 5: stability matrix
+#   snakemake --workflow-profile workflow/profiles/default work_precision   # cost of accuracy, defaults, shortcuts
+#   snakemake --workflow-profile workflow/profiles/default robustness       # robustness (stability) matrix
 #
 # The physics lives in the sandsim package; the rules only call it.
 

@@ -24,5 +24,5 @@ plots:
   dpi: 80
 
 quality:
-  quick: true            # reduced benchmark and stress matrix (snakemake benchmark / stress)
-  stress_workers: 2
+  quick: true            # reduced work-precision study and robustness matrix (snakemake work_precision / robustness)
+  robustness_workers: 2

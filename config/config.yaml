@@ -40,5 +40,5 @@ plots:
   dpi: 150
 
 quality:
-  quick: false            # reduced benchmark and stress matrix (snakemake benchmark / stress)
-  stress_workers: 2
+  quick: false            # reduced work-precision study and robustness matrix (snakemake work_precision / robustness)
+  robustness_workers: 2

@@ -1,7 +1,7 @@
-"""The stress-matrix machinery (sandsim.stress): classification rules, the guarded
-worker pool, the dataset and the figure, plus a few extreme cells run for real.
+"""The robustness-matrix machinery (sandsim.quality.robustness): classification rules,
+the guarded worker pool, the dataset and the figure, plus a few extreme cells run for real.
 
-The full matrix is a workflow job (``workflow/scripts/stress.py``), not a test.
+The full matrix is a workflow job (``workflow/scripts/robustness.py``), not a test.
 """
 
 import json
@@ -11,7 +11,7 @@ import pytest
 import xarray as xr
 
 import sandsim
-from sandsim.quality import robustness as stress
+from sandsim.quality import robustness
 from sandsim.quality.robustness import CLEAR_ERROR, FAIL, PASS, Cell
 
 
@@ -27,8 +27,8 @@ def dry_ds():
 
 # --------------------------------------------------------------------------- the cells
 
-def test_full_matrix_covers_every_axis_with_at_least_five_values_and_the_brief_ranges():
-    cells = stress.build_cells()
+def test_full_matrix_covers_every_axis_with_at_least_five_values_and_the_extreme_ranges():
+    cells = robustness.build_cells()
     axes = {}
     for c in cells:
         if c.axis not in ("baseline", "corner"):
@@ -52,32 +52,32 @@ def test_full_matrix_covers_every_axis_with_at_least_five_values_and_the_brief_r
 
 def test_quick_matrix_has_two_or_three_values_per_axis():
     counts = {}
-    for c in stress.build_cells(quick=True):
+    for c in robustness.build_cells(quick=True):
         if c.axis not in ("baseline", "corner"):
             counts[(c.scene, c.axis)] = counts.get((c.scene, c.axis), 0) + 1
     assert counts and all(2 <= n <= 3 for n in counts.values())
 
 
 def test_cell_kwargs_scale_the_paper_mesh_baseline():
-    assert stress.cell_kwargs("slug", {"kappa_factor": 10.0})["kappa"] == pytest.approx(17e9)
-    assert stress.cell_kwargs("wet", {"kappa_factor": 0.1})["kappa"] == pytest.approx(1.07e9)
-    assert stress.cell_kwargs("dry", {"diameter_factor": 3.0})["diameter"] == pytest.approx(600e-6)
-    kw = stress.cell_kwargs("dry", {"n_factor": 0.5})
+    assert robustness.cell_kwargs("slug", {"kappa_factor": 10.0})["kappa"] == pytest.approx(17e9)
+    assert robustness.cell_kwargs("wet", {"kappa_factor": 0.1})["kappa"] == pytest.approx(1.07e9)
+    assert robustness.cell_kwargs("dry", {"diameter_factor": 3.0})["diameter"] == pytest.approx(600e-6)
+    kw = robustness.cell_kwargs("dry", {"n_factor": 0.5})
     # the merge floor follows the mesh (2e-8 s at the paper's 100 + 400 elements)
     assert kw == dict(n_elements_gas=50, n_elements_sand=200, merge_dt=pytest.approx(4e-8))
-    assert stress.scene_kwargs(kw)["settings"].merge_dt == pytest.approx(4e-8)
-    assert stress.cell_kwargs("bare", {"n_factor": 1.0})["n_elements_air"] == stress._default_air_elements() == 1657
-    assert stress.cell_kwargs("slug", {"v0": 3.0}) == dict(rho_init=0.1, e=0.9, v0=3.0, n_elements=120, cfl=0.5)
-    assert stress.cell_kwargs("slug", {"cfl": 1.0, "n_elements": 8})["cfl"] == 1.0
+    assert robustness.scene_kwargs(kw)["settings"].merge_dt == pytest.approx(4e-8)
+    assert robustness.cell_kwargs("bare", {"n_factor": 1.0})["n_elements_air"] == robustness._default_air_elements() == 1657
+    assert robustness.cell_kwargs("slug", {"v0": 3.0}) == dict(rho_init=0.1, e=0.9, v0=3.0, n_elements=120, cfl=0.5)
+    assert robustness.cell_kwargs("slug", {"cfl": 1.0, "n_elements": 8})["cfl"] == 1.0
 
 
 # --------------------------------------------------------------------------- classification
 
 def test_exceptions_are_classified():
-    assert stress.classify_exception(sandsim.SolverError("dt collapsed"))[0] == CLEAR_ERROR
-    assert stress.classify_exception(ValueError("e=2 is outside"))[0] == CLEAR_ERROR
-    assert stress.classify_exception(ValueError(""))[0] == FAIL  # no message: not a clear error
-    status, text = stress.classify_exception(ZeroDivisionError("float division by zero"))
+    assert robustness.classify_exception(sandsim.SolverError("dt collapsed"))[0] == CLEAR_ERROR
+    assert robustness.classify_exception(ValueError("e=2 is outside"))[0] == CLEAR_ERROR
+    assert robustness.classify_exception(ValueError(""))[0] == FAIL  # no message: not a clear error
+    status, text = robustness.classify_exception(ZeroDivisionError("float division by zero"))
     assert status == FAIL and "ZeroDivisionError" in text
 
 
@@ -85,21 +85,21 @@ def test_nonfinite_rules():
     ds = xr.Dataset(dict(
         a=("t", [1.0, 2.0, np.nan]), b=("t", [np.nan, 2.0, 3.0]), c=("t", [np.inf, 1.0, 1.0]),
         d=("t", [-np.inf, 1.0, 1.0]), s=("t", np.array(["x", "y", "z"], dtype=object))))
-    assert stress._nonfinite(ds, dict(a="last", b="last", c="inf", d="inf")) == [
+    assert robustness._nonfinite(ds, dict(a="last", b="last", c="inf", d="inf")) == [
         "b (1/3 non-finite)", "d (1/3 non-finite)"]
-    assert stress._nonfinite(ds, dict(a="any", b="any", c="any", d="any")) == []
+    assert robustness._nonfinite(ds, dict(a="any", b="any", c="any", d="any")) == []
 
 
 def test_a_real_slug_passes_and_each_kind_of_garbage_fails(slug_ds):
-    status, reason, metrics = stress.classify_slug(slug_ds)
+    status, reason, metrics = robustness.classify_slug(slug_ds)
     assert status == PASS, reason
-    assert abs(metrics["energy_error"]) <= stress.ENERGY_FAIL and metrics["mass_error"] == pytest.approx(0.0, abs=1e-12)
+    assert abs(metrics["energy_error"]) <= robustness.ENERGY_FAIL and metrics["mass_error"] == pytest.approx(0.0, abs=1e-12)
 
     def broken(**changes):
         ds = slug_ds.copy(deep=True)
         for name, fn in changes.items():
             ds[name] = fn(ds[name])
-        return stress.classify_slug(ds)
+        return robustness.classify_slug(ds)
 
     cases = dict(
         p_target=(lambda v: v.where(v.time != v.time[3], np.nan), "non-finite output p_target"),
@@ -115,7 +115,7 @@ def test_a_real_slug_passes_and_each_kind_of_garbage_fails(slug_ds):
 
 
 def test_a_real_charge_passes_and_garbage_fails(dry_ds):
-    status, reason, metrics = stress.classify_charge(dry_ds)
+    status, reason, metrics = robustness.classify_charge(dry_ds)
     assert status == PASS, reason
     assert abs(metrics["mass_error"]) <= 1e-12
     # the last front bin is the only non-finite entry allowed
@@ -124,7 +124,7 @@ def test_a_real_charge_passes_and_garbage_fails(dry_ds):
     def broken(name, fn):
         ds = dry_ds.copy(deep=True)
         ds[name] = fn(ds[name])
-        return stress.classify_charge(ds)
+        return robustness.classify_charge(ds)
 
     for name, fn, expected in [
         ("r_gas", lambda v: v.where(v.time != v.time[5], np.nan), "non-finite output r_gas"),
@@ -147,14 +147,15 @@ def test_a_real_charge_passes_and_garbage_fails(dry_ds):
     ("dry", dict(rho_init=0.01, n_factor=0.1)),  # loosest shell
 ])
 def test_extreme_cells_pass(scene, settings):
-    out = stress.run_cell(scene, settings)
+    out = robustness.run_cell(scene, settings)
     assert out["status"] == PASS, out["message"]
     assert out["wall_time"] > 0 and out["n_steps"] > 0
 
 
 def test_bare_charge_at_gamma_3_completes():
-    """γ = 3 (NOTES lesson 7: negative gas energies without a guard) now completes and conserves energy."""
-    out = stress.run_cell("bare", dict(gamma=3.0, n_factor=0.25))
+    """γ = 3, which drove the gas to negative specific energies before the solver guarded them, completes and
+    conserves energy."""
+    out = robustness.run_cell("bare", dict(gamma=3.0, n_factor=0.25))
     assert out["status"] == PASS, out
     assert abs(out["energy_error"]) < 0.01
 
@@ -164,7 +165,7 @@ def test_bare_charge_at_gamma_3_completes():
 def test_run_matrix_guard_dataset_and_figure(tmp_path):
     """One worker: a pass, a clear error, a duplicate (run once) and a timeout; then the dataset and figure."""
     from sandsim import study
-    from sandsim.plots import robustness as plots_stress
+    from sandsim.plots import robustness as plots_robustness
     from sandsim.io import write_netcdf
 
     cells = [
@@ -175,7 +176,7 @@ def test_run_matrix_guard_dataset_and_figure(tmp_path):
         Cell("slug", "n_elements", 4000, dict(n_elements=4000, cfl=0.05), "4000"),  # minutes: must time out
     ]
     seen = []
-    results = stress.run_matrix(cells, max_workers=1, timeout=8.0,
+    results = robustness.run_matrix(cells, max_workers=1, timeout=8.0,
                                 progress=lambda i, n, c, r: seen.append((i, n)))
     codes = [r["status"] for r in results]
     assert codes == [PASS, CLEAR_ERROR, PASS, PASS, FAIL]
@@ -183,15 +184,15 @@ def test_run_matrix_guard_dataset_and_figure(tmp_path):
     assert results[4]["reason"].startswith("timeout")
     assert results[3] == results[0] and len(seen) == 4  # the duplicate ran once
 
-    ds = stress.to_dataset(cells, results, config=dict(test=True))
+    ds = robustness.to_dataset(cells, results, config=dict(test=True))
     assert ds.sizes["cell"] == 5 and ds.sizes["axis"] == 4
     assert ds.attrs["n_pass"] == 3 and ds.attrs["n_clear_error"] == 1 and ds.attrs["n_fail"] == 1
     assert ds.attrs["pass_fraction"] == pytest.approx(0.6)
     assert json.loads(str(ds.run_kwargs.values[0]))["n_elements"] == 8
-    path = write_netcdf(ds, tmp_path / "stress.nc")
+    path = write_netcdf(ds, tmp_path / "robustness.nc")
     with xr.open_dataset(path) as back:
         study.check_dataset(back, dict(cell=5, axis=4))
         assert list(back.status.values) == ["pass", "clear-error", "pass", "pass", "fail"]
-    fig = plots_stress.stress_matrix(ds)
-    written = plots_stress.save_stress_figure(fig, tmp_path / "stress_matrix", dpi=60)
+    fig = plots_robustness.robustness_matrix(ds)
+    written = plots_robustness.save_robustness_figure(fig, tmp_path / "robustness_matrix", dpi=60)
     assert all(p.stat().st_size > 1000 for p in written)

@@ -1,8 +1,8 @@
-"""The work-precision study (sandsim.workprecision): Richardson extrapolation and
+"""The work-precision study (sandsim.quality.work_precision): Richardson extrapolation and
 observed orders on synthetic data with known answers, the dataset bookkeeping on
 a synthetic ladder, and a tiny ``quick`` run of the real solver that checks the
 structure of the output dataset, its netCDF round trip, the figures and the
-script.  The full study is a workflow job (``workflow/scripts/benchmark.py``),
+script.  The full study is a workflow job (``workflow/scripts/work_precision.py``),
 not a test.
 """
 
@@ -16,9 +16,9 @@ import xarray as xr
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
+from sandsim.io import write_netcdf
 from sandsim.plots import work_precision as plots_wp
 from sandsim.quality import work_precision as wp
-from sandsim.io import write_netcdf
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -183,7 +183,7 @@ def test_a_cheaper_candidate_within_tolerance_is_chosen_and_the_library_defaults
     assert float(chosen.chosen_speedup) == pytest.approx(4.0)
 
 
-def test_families_cover_the_brief():
+def test_families_cover_every_scene_ladder_and_option():
     full = {f.name: f for f in wp.study_families(quick=False)}
     assert set(full) == {"loose_slug", "dense_slug", "dry", "wet", "bare", "sod", "noh"}
     for f in full.values():
@@ -242,7 +242,7 @@ def test_quick_study_dataset_structure(quick_ds, tmp_path):
     assert float(ds.sel(skip="implicit_bagnold_loose_slug").skip_steps_without) > float(
         ds.sel(skip="implicit_bagnold_loose_slug").skip_steps_with)
     # netCDF round trip and figures from the stored file
-    path = tmp_path / "benchmark.nc"
+    path = tmp_path / "work_precision.nc"
     write_netcdf(ds, path)
     with xr.open_dataset(path) as back:
         back = back.load()
@@ -257,7 +257,7 @@ def test_quick_study_dataset_structure(quick_ds, tmp_path):
 
 
 def _load_script():
-    spec = importlib.util.spec_from_file_location("benchmark_script", ROOT / "workflow" / "scripts" / "benchmark.py")
+    spec = importlib.util.spec_from_file_location("work_precision_script", ROOT / "workflow" / "scripts" / "work_precision.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -271,8 +271,8 @@ def test_script_quick_subset_and_replot(tmp_path, capsys):
     assert out.exists()
     for stem in plots_wp.FIGURES:
         assert (figs / f"{stem}.png").exists() and (figs / f"{stem}.pdf").exists()
-    assert "Defaults chosen" in (figs / "benchmark_table.txt").read_text()
-    (figs / "benchmark_cost.png").unlink()
+    assert "Defaults chosen" in (figs / "work_precision_table.txt").read_text()
+    (figs / "work_precision_cost.png").unlink()
     assert script.main(["--out", str(out), "--figures", str(figs), "--replot"]) == 0
-    assert (figs / "benchmark_cost.png").exists()
+    assert (figs / "work_precision_cost.png").exists()
     assert script.main(["--out", str(out), "--figures", str(figs), "--quick", "--families", "nonsense"]) == 2

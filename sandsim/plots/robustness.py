@@ -1,6 +1,6 @@
-"""Figure of the stability stress matrix (:mod:`sandsim.stress`).
+"""Figure of the robustness (stability) matrix (:mod:`sandsim.quality.robustness`).
 
-:func:`stress_matrix` draws one row per scene and swept input, one box per
+:func:`robustness_matrix` draws one row per scene and swept input, one box per
 value: green = pass, orange = clear-error, red = fail.  Each box names the
 value and gives the run's energy balance error (pass), the error type
 (clear-error) or the first words of the failure.  Corner combinations are
@@ -50,8 +50,8 @@ def _short_reason(reason):
     return textwrap.shorten(reason, 14, placeholder="…")
 
 
-def stress_matrix(ds, width=None):
-    """The matrix figure of a stress dataset (``sandsim.stress.to_dataset``)."""
+def robustness_matrix(ds, width=None):
+    """The matrix figure of a robustness dataset (``sandsim.quality.robustness.to_dataset``)."""
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch, Rectangle
 
@@ -104,7 +104,7 @@ def stress_matrix(ds, width=None):
         spine.set_visible(False)
     ax.tick_params(length=0)
     n = ds.sizes["cell"]
-    title = (f"Stress matrix: {ds.attrs['n_pass']}/{n} pass ({100 * ds.attrs['pass_fraction']:.1f} %), "
+    title = (f"Robustness matrix: {ds.attrs['n_pass']}/{n} pass ({100 * ds.attrs['pass_fraction']:.1f} %), "
              f"{ds.attrs['n_clear_error']} clear-error, {ds.attrs['n_fail']} fail\n"
              f"largest |energy error| {abs(ds.attrs['max_abs_energy_error']):.3g} at "
              f"{textwrap.shorten(str(ds.attrs['max_abs_energy_error_cell']), 90, placeholder='…')}")
@@ -133,7 +133,7 @@ def _guard(ds):
         return "see the dataset"
 
 
-def save_stress_figure(fig, stem, dpi=150):
+def save_robustness_figure(fig, stem, dpi=150):
     """Write ``stem``.png and ``stem``.pdf; returns the paths."""
     from pathlib import Path
 

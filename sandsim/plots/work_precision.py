@@ -1,6 +1,6 @@
-"""Figures of the work-precision study (:mod:`sandsim.workprecision`).
+"""Figures of the work-precision study (:mod:`sandsim.quality.work_precision`).
 
-Each function takes the study dataset (``results/benchmark.nc``) and returns a
+Each function takes the study dataset (``results/work_precision.nc``) and returns a
 :class:`matplotlib.figure.Figure`; nothing is shown or written, pyplot's
 global state is not touched.  :data:`FIGURES` maps file stems to functions.
 
@@ -343,11 +343,11 @@ def skip_savings(ds):
 
 
 FIGURES = {
-    "benchmark_work_precision": work_precision,
-    "benchmark_work_precision_worst": work_precision_worst,
-    "benchmark_convergence": convergence,
-    "benchmark_cost": cost_growth,
-    "benchmark_skip": skip_savings,
+    "work_precision": work_precision,
+    "work_precision_worst": work_precision_worst,
+    "work_precision_convergence": convergence,
+    "work_precision_cost": cost_growth,
+    "work_precision_skip": skip_savings,
 }
 
 

@@ -219,17 +219,17 @@ properties:
         default: 150
 
   quality:
-    description: Settings of the quality targets `snakemake benchmark` (work precision) and `snakemake stress` (stability matrix).
+    description: Settings of the quality targets `snakemake work_precision` (work-precision study) and `snakemake robustness` (robustness matrix).
     type: object
     additionalProperties: false
     default: {}
     properties:
       quick:
-        description: Run the reduced work-precision study and stress matrix (as CI does) instead of the full ones.
+        description: Run the reduced work-precision study and robustness matrix (as CI does) instead of the full ones.
         type: boolean
         default: false
-      stress_workers:
-        description: Worker processes of the stress matrix (each cell runs in its own process with a time limit).
+      robustness_workers:
+        description: Worker processes of the robustness matrix (each cell runs in its own process with a time limit).
         type: integer
         minimum: 1
         maximum: 64

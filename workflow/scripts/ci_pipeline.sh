@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# CI steps of the Snakemake study pipeline (issue #4), in the order STYLE.md gives:
+# CI steps of the Snakemake study pipeline, cheapest first, so that a broken workflow fails fast:
 #   1. snakemake --lint
 #   2. a dry run of the full default study
 #   3. the CI study (config/ci.yaml) for real into results/ci, a check of its outputs,

@@ -1,22 +1,22 @@
-"""Run the work-precision study (sandsim.workprecision) and draw its figures.
+"""Run the work-precision study (sandsim.quality.work_precision) and draw its figures.
 
 Usage::
 
     export NUMBA_CACHE_DIR="$PWD/.numba_cache"
-    python workflow/scripts/benchmark.py --out results/benchmark.nc --figures results/figures/benchmark [--quick]
-        [--repeats N] [--families loose_slug,wet,...] [--no-skip] [--replot]
+    python workflow/scripts/work_precision.py --out results/work_precision.nc --figures results/figures/work_precision
+        [--quick] [--repeats N] [--families loose_slug,wet,...] [--no-skip] [--replot]
 
 Writes the study dataset to ``--out`` (netCDF, atomically, via
 ``sandsim.io.write_netcdf``), and into the ``--figures`` folder
-``benchmark_work_precision``, ``benchmark_work_precision_worst``,
-``benchmark_convergence``, ``benchmark_cost`` and ``benchmark_skip`` as PNG and
-PDF, plus ``benchmark_table.txt`` (the tables printed to stdout).  Progress
-lines go to stdout.  ``--quick``: coarse ladders and one repeat (CI, < 3 min);
-the full study takes ≈ 15 min on 2 cores.  Exit status 0 on success, 2 on bad
+``work_precision``, ``work_precision_worst``, ``work_precision_convergence``,
+``work_precision_cost`` and ``work_precision_skip`` as PNG and PDF, plus
+``work_precision_table.txt`` (the tables printed to stdout).  Progress lines
+go to stdout.  ``--quick``: coarse ladders and one repeat (CI, < 3 min); the
+full study takes ≈ 15 min on 2 cores.  Exit status 0 on success, 2 on bad
 arguments.  ``--replot`` redraws the figures and tables from an existing
 ``--out`` file without running anything (the defaults are re-chosen from the
-stored measurements; the file itself is not changed).  Also usable as a Snakemake ``script:`` (output.nc, output.figures
-(a folder), params.quick, log).
+stored measurements; the file itself is not changed).  Also usable as a
+Snakemake ``script:`` (output.nc, output.figures (a folder), params.quick, log).
 """
 
 import argparse
@@ -26,7 +26,7 @@ from pathlib import Path
 
 
 def draw(ds, figures, say):
-    """Write every figure (PNG + PDF) and benchmark_table.txt into the folder ``figures``; returns the report."""
+    """Write every figure (PNG + PDF) and work_precision_table.txt into the folder ``figures``; returns the report."""
     from sandsim.plots import work_precision as plots_wp
     from sandsim.quality import work_precision
 
@@ -39,7 +39,7 @@ def draw(ds, figures, say):
             fig.savefig(path, dpi=150) if ext == "png" else fig.savefig(path)
             written.append(path)
     report = work_precision.full_report(ds)
-    table = figures / "benchmark_table.txt"
+    table = figures / "work_precision_table.txt"
     table.write_text(report)
     say("")
     say(report)
@@ -76,7 +76,7 @@ def run(out, figures, quick, repeats=None, families=None, skip=True, log=None, r
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--out", required=True, help="netCDF file of the study")
-    parser.add_argument("--figures", required=True, help="folder for the PNG/PDF figures and benchmark_table.txt")
+    parser.add_argument("--figures", required=True, help="folder for the PNG/PDF figures and work_precision_table.txt")
     parser.add_argument("--quick", action="store_true", help="coarse ladders, 1 repeat (CI, < 3 min)")
     parser.add_argument("--repeats", type=int, default=None, help="timing repeats (default 3; quick 1)")
     parser.add_argument("--families", default=None, help="comma-separated subset of families (default all)")

@@ -1,17 +1,17 @@
-"""Run the stability stress matrix (sandsim.stress) and draw its figure.
+"""Run the robustness (stability) matrix (sandsim.quality.robustness) and draw its figure.
 
 Usage::
 
     export NUMBA_CACHE_DIR="$PWD/.numba_cache"
-    python workflow/scripts/stress.py --out results/stress.nc --figures results/figures/stress [--quick]
+    python workflow/scripts/robustness.py --out results/robustness.nc --figures results/figures/robustness [--quick]
         [--workers 2] [--timeout 300]
 
 Writes the matrix dataset to ``--out`` (netCDF, atomically) and
-``stress_matrix.png`` / ``.pdf`` into the ``--figures`` folder; one progress
-line per cell and a summary go to stdout.  Exit status 0 whatever the cells
-give (a failing cell is a finding, recorded in the dataset), 2 on bad
-arguments.  Also usable as a Snakemake ``script:`` (output.stress, output.png,
-output.pdf, params.quick/workers/timeout, log).
+``robustness_matrix.png`` / ``.pdf`` into the ``--figures`` folder; one
+progress line per cell and a summary go to stdout.  Exit status 0 whatever
+the cells give (a failing cell is a finding, recorded in the dataset), 2 on
+bad arguments.  Also usable as a Snakemake ``script:`` (output.nc,
+output.figures (a folder), params.quick/workers/timeout, log).
 """
 
 import argparse
@@ -22,53 +22,57 @@ from pathlib import Path
 
 def run(out, figures_png, figures_pdf, quick, workers, timeout, log):
     from sandsim import io
-    from sandsim.plots import robustness as plots_rb
-    from sandsim.quality import robustness as stress
+    from sandsim.plots import robustness as plots_robustness
+    from sandsim.quality import robustness
 
     start = time.perf_counter()
-    cells = stress.build_cells(quick=quick)
-    print(f"stress matrix: {len(cells)} cells ({'quick' if quick else 'full'}), {workers} worker(s), "
+    cells = robustness.build_cells(quick=quick)
+    print(f"robustness matrix: {len(cells)} cells ({'quick' if quick else 'full'}), {workers} worker(s), "
           f"timeout {timeout:g} s per cell", file=log, flush=True)
 
     def progress(done, total, cell, result):
-        print(f"[{done}/{total}] {cell.row} = {cell.label}: {stress.STATUS_NAMES[result['status']]} "
+        print(f"[{done}/{total}] {cell.row} = {cell.label}: {robustness.STATUS_NAMES[result['status']]} "
               f"({result['wall_time']:.2f} s, dE={result['energy_error']:.2e}) {result['reason'] or result['message']}",
               file=log, flush=True)
 
-    results = stress.run_matrix(cells, max_workers=workers, timeout=timeout, progress=progress)
+    results = robustness.run_matrix(cells, max_workers=workers, timeout=timeout, progress=progress)
     elapsed = time.perf_counter() - start
     config = dict(quick=bool(quick), workers=int(workers), timeout=float(timeout))
-    ds = stress.to_dataset(cells, results, config=config)
+    ds = robustness.to_dataset(cells, results, config=config)
     ds.attrs["total_wall_time_s"] = elapsed
     io.write_netcdf(ds, out)
-    fig = plots_rb.stress_matrix(ds)
+    fig = plots_robustness.robustness_matrix(ds)
     fig.savefig(figures_png, dpi=150)
     fig.savefig(figures_pdf)
-    summ = stress.summary(ds)
+    summ = robustness.summary(ds)
     print(f"done in {elapsed:.1f} s: {summ['n_pass']} pass, {summ['n_clear_error']} clear-error, "
           f"{summ['n_fail']} fail of {summ['n_cells']} (pass fraction {summ['pass_fraction']:.3f}); "
           f"largest |energy error| {abs(summ['max_abs_energy_error']):.3g} at {summ['max_abs_energy_error_cell']}",
           file=log, flush=True)
-    for line in stress.failures(ds):
+    for line in robustness.failures(ds):
         print("  " + line, file=log, flush=True)
     print(f"wrote {out}, {figures_png}, {figures_pdf}", file=log, flush=True)
     return ds
 
 
+def run_into(out, figures, quick, workers, timeout, log):
+    """:func:`run` with the figure written as ``robustness_matrix.png`` / ``.pdf`` into the folder ``figures``."""
+    folder = Path(figures)
+    folder.mkdir(parents=True, exist_ok=True)
+    return run(out, folder / "robustness_matrix.png", folder / "robustness_matrix.pdf", quick, workers, timeout, log)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--out", required=True, help="netCDF file of the matrix")
-    parser.add_argument("--figures", required=True, help="folder for stress_matrix.png / .pdf")
+    parser.add_argument("--figures", required=True, help="folder for robustness_matrix.png / .pdf")
     parser.add_argument("--quick", action="store_true", help="2-3 values per axis (CI, < 3 min)")
     parser.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     parser.add_argument("--timeout", type=float, default=300.0, help="wall-clock guard per cell [s] (default 300)")
     args = parser.parse_args(argv)
     if args.workers < 1 or args.timeout <= 0:
         parser.error("--workers must be >= 1 and --timeout > 0")
-    folder = Path(args.figures)
-    folder.mkdir(parents=True, exist_ok=True)
-    run(args.out, folder / "stress_matrix.png", folder / "stress_matrix.pdf", args.quick, args.workers,
-        args.timeout, sys.stdout)
+    run_into(args.out, args.figures, args.quick, args.workers, args.timeout, sys.stdout)
     return 0
 
 
@@ -77,8 +81,7 @@ if __name__ == "__main__":
         smk = snakemake  # noqa: F821
         with open(smk.log[0], "w") as _log:
             sys.stderr = _log
-            Path(smk.output.png).parent.mkdir(parents=True, exist_ok=True)
-            run(smk.output.stress, smk.output.png, smk.output.pdf, bool(smk.params.get("quick", False)),
-                int(smk.params.get("workers", 2)), float(smk.params.get("timeout", 300.0)), _log)
+            run_into(smk.output.nc, smk.output.figures, bool(smk.params.get("quick", False)),
+                     int(smk.params.get("workers", 2)), float(smk.params.get("timeout", 300.0)), _log)
     else:
         sys.exit(main())

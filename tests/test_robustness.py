@@ -66,7 +66,8 @@ def test_cell_kwargs_scale_the_paper_mesh_baseline():
     # the merge floor follows the mesh (2e-8 s at the paper's 100 + 400 elements)
     assert kw == dict(n_elements_gas=50, n_elements_sand=200, merge_dt=pytest.approx(4e-8))
     assert robustness.scene_kwargs(kw)["settings"].merge_dt == pytest.approx(4e-8)
-    assert robustness.cell_kwargs("bare", {"n_factor": 1.0})["n_elements_air"] == robustness._default_air_elements() == 1657
+    n_air = robustness.cell_kwargs("bare", {"n_factor": 1.0})["n_elements_air"]
+    assert n_air == robustness._default_air_elements() == 1657
     assert robustness.cell_kwargs("slug", {"v0": 3.0}) == dict(rho_init=0.1, e=0.9, v0=3.0, n_elements=120, cfl=0.5)
     assert robustness.cell_kwargs("slug", {"cfl": 1.0, "n_elements": 8})["cfl"] == 1.0
 
@@ -93,7 +94,8 @@ def test_nonfinite_rules():
 def test_a_real_slug_passes_and_each_kind_of_garbage_fails(slug_ds):
     status, reason, metrics = robustness.classify_slug(slug_ds)
     assert status == PASS, reason
-    assert abs(metrics["energy_error"]) <= robustness.ENERGY_FAIL and metrics["mass_error"] == pytest.approx(0.0, abs=1e-12)
+    assert abs(metrics["energy_error"]) <= robustness.ENERGY_FAIL
+    assert metrics["mass_error"] == pytest.approx(0.0, abs=1e-12)
 
     def broken(**changes):
         ds = slug_ds.copy(deep=True)
@@ -165,8 +167,8 @@ def test_bare_charge_at_gamma_3_completes():
 def test_run_matrix_guard_dataset_and_figure(tmp_path):
     """One worker: a pass, a clear error, a duplicate (run once) and a timeout; then the dataset and figure."""
     from sandsim import study
-    from sandsim.plots import robustness as plots_robustness
     from sandsim.io import write_netcdf
+    from sandsim.plots import robustness as plots_robustness
 
     cells = [
         Cell("slug", "n_elements", 8, dict(n_elements=8), "8"),

@@ -328,7 +328,8 @@ def test_every_figure_draws_and_saves(name, tmp_path):
     else:
         ds = study.collect_charge({s: fake_charge(s) for s in ("bare", "dry", "wet")})
     fig = plots.make_figure(name, ds, {})
-    assert fig.axes and all(ax.get_xlabel() or not ax.get_xticks().size for ax in fig.axes if ax.get_label() != "<colorbar>")
+    assert fig.axes
+    assert all(ax.get_xlabel() or not ax.get_xticks().size for ax in fig.axes if ax.get_label() != "<colorbar>")
     written = plots.save_figure(fig, tmp_path / f"{name}.png", tmp_path / f"{name}.pdf", dpi=50)
     assert all(p.stat().st_size > 1000 for p in written)
 

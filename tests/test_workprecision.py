@@ -132,7 +132,8 @@ def test_ladder_dataset_references_orders_and_choice_on_synthetic_data():
     assert np.all(ds.reference_status.values == wp.STATUS_EXTRAPOLATED)
     # errors against the reference are exactly c h^p / q*
     n = ds.n_elements.sel(family="loose_slug", option="default").values
-    expected = np.abs(np.asarray(c)[None, :] * (1.0 / n[:, None]) ** np.asarray(p)[None, :] / np.asarray(q_star)[None, :])
+    c_row, p_row, q_row = (np.asarray(x)[None, :] for x in (c, p, q_star))
+    expected = np.abs(c_row * (1.0 / n[:, None]) ** p_row / q_row)
     np.testing.assert_allclose(ds.rel_error.sel(family="loose_slug", option="default").values, expected, rtol=1e-6)
     # the cheapest case within 1 %: the fast option has twice the errors at 0.4 of the cost
     chosen = wp.choose_defaults(ds, 0.01).sel(family="loose_slug")
@@ -171,7 +172,8 @@ def test_a_cheaper_candidate_within_tolerance_is_chosen_and_the_library_defaults
     errors = [0.004, 0.008, 0.02]
     D = ("candidate",)
     cand = xr.Dataset(dict(
-        candidate_wall_time=(D, walls), candidate_max_rel_error=(D, errors), candidate_n_elements=(D, [240.0, 90.0, 30.0]),
+        candidate_wall_time=(D, walls), candidate_max_rel_error=(D, errors),
+        candidate_n_elements=(D, [240.0, 90.0, 30.0]),
         candidate_cfl=(D, [0.25, 0.5, 0.9]), candidate_merge_dt=(D, [0.0, 0.0, 0.0])),
         coords=dict(candidate=(D, [f"loose_slug:{n}" for n in names]), candidate_family=(D, ["loose_slug"] * 3),
                     candidate_is_library_default=(D, [1, 0, 0])))
@@ -191,7 +193,8 @@ def test_families_cover_every_scene_ladder_and_option():
         assert np.allclose(np.diff(np.log2(f.scales)), 1.0)          # doubling
         assert f.default_scale in f.scales
     options = {o.name for f in full.values() for o in f.options}
-    assert {"cfl_0.25", "cfl_0.9", "explicit_bagnold", "viscosity_low", "merge_5e-9", "merge_1e-8", "merge_5e-8"} <= options
+    assert {"cfl_0.25", "cfl_0.9", "explicit_bagnold", "viscosity_low", "merge_5e-9", "merge_1e-8",
+            "merge_5e-8"} <= options
     for f in wp.study_families(quick=True):
         assert len(f.levels(f.default_option)) == 3
     assert len(wp.family_quantities(full["bare"])) == 7 * len(wp.STANDOFFS)
@@ -212,7 +215,8 @@ def test_quick_study_dataset_structure(quick_ds, tmp_path):
         assert dim in ds.dims
     for name in ("value", "rel_error", "wall_time", "n_steps", "n_steps_cfl_estimate", "reference", "observed_order",
                  "fitted_order", "cost_exponent", "jit_time", "chosen_option", "skip_time_with", "skip_time_without",
-                 "skip_qoi_change", "candidate_max_rel_error", "candidate_rel_error", "library_default_within_tolerance"):
+                 "skip_qoi_change", "candidate_max_rel_error", "candidate_rel_error",
+                 "library_default_within_tolerance"):
         assert name in ds, name
     # the library defaults ran for the slug and charge families, measured against the ladder's references
     lib = ds.candidate_is_library_default.values == 1
@@ -257,7 +261,8 @@ def test_quick_study_dataset_structure(quick_ds, tmp_path):
 
 
 def _load_script():
-    spec = importlib.util.spec_from_file_location("work_precision_script", ROOT / "workflow" / "scripts" / "work_precision.py")
+    path = ROOT / "workflow" / "scripts" / "work_precision.py"
+    spec = importlib.util.spec_from_file_location("work_precision_script", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module

@@ -15,8 +15,8 @@ draws one by name from the ``plots`` section of the workflow config.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
@@ -94,7 +94,14 @@ def _plain_log_ticks(axis):
         low, high = sorted(axis.get_view_interval())
         decades = math.log10(high / low) if low > 0 else 99
         mantissa = round(y / 10 ** math.floor(math.log10(y) + 1e-9), 6) if y > 0 else 0
-        keep = set(range(1, 10)) if decades < 0.7 else {2, 3, 5} if decades < 1.5 else {2, 5} if decades < 2.5 else set()
+        if decades < 0.7:
+            keep = set(range(1, 10))
+        elif decades < 1.5:
+            keep = {2, 3, 5}
+        elif decades < 2.5:
+            keep = {2, 5}
+        else:
+            keep = set()
         return f"{y:g}" if mantissa in keep else ""
 
     axis.set_major_formatter(FuncFormatter(major))
@@ -309,7 +316,8 @@ def figure_profile_points(grid, plot_config):
     points = []
     for ee in cfg["trace_e"]:
         points.append((pick["rho_init"](cfg["loose_rho_init"]), pick["e"](ee), pick["v0"](cfg["loose_profile_v0"])))
-    points.append((pick["rho_init"](cfg["dense_rho_init"]), pick["e"](cfg["dense_e"]), pick["v0"](cfg["dense_profile_v0"])))
+    points.append((pick["rho_init"](cfg["dense_rho_init"]), pick["e"](cfg["dense_e"]),
+                   pick["v0"](cfg["dense_profile_v0"])))
     unique = []
     for p in points:
         if p not in unique:
@@ -370,7 +378,10 @@ def _pulse_window(sub, standoff, t, y):
     ta = float(sub["t_arrival"].sel(standoff=standoff)) if "t_arrival" in sub else np.nan
     td = float(sub["t_departure"].sel(standoff=standoff)) if "t_departure" in sub else np.nan
     if not (math.isfinite(ta) and math.isfinite(td) and td > ta):
-        nz = np.nonzero(np.abs(y) > 1e-3 * np.nanmax(np.abs(y)))[0] if np.any(np.isfinite(y)) and np.nanmax(np.abs(y)) > 0 else []
+        if np.any(np.isfinite(y)) and np.nanmax(np.abs(y)) > 0:
+            nz = np.nonzero(np.abs(y) > 1e-3 * np.nanmax(np.abs(y)))[0]
+        else:
+            nz = []
         if len(nz) == 0:
             return None
         ta, td = t[nz[0]], t[nz[-1]]

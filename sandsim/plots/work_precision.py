@@ -157,7 +157,8 @@ def work_precision(ds):
         ax.set_xlabel("warm wall time [s]")
         ax.set_ylabel("relative error")
         ax.grid(True, which="major", alpha=0.3)
-        handles = [Line2D([], [], color="k", marker=_MARKERS[i % len(_MARKERS)], ls="-" if _trusted_any(ds, fam, q) else ":",
+        handles = [Line2D([], [], color="k", marker=_MARKERS[i % len(_MARKERS)],
+                          ls="-" if _trusted_any(ds, fam, q) else ":",
                           lw=0.8, ms=4, label=q if _trusted_any(ds, fam, q) else f"{q} (untrusted)")
                    for i, q in enumerate(qois)]
         ax.legend(handles=handles, fontsize=6.5, frameon=False, loc="best")
@@ -171,7 +172,8 @@ def work_precision(ds):
     spare[0].legend(handles=handles_o, title="option set (colour)", loc="center", fontsize=7.5, title_fontsize=8,
                     frameon=False)
     fig.suptitle("Work-precision: relative error against the reference (Richardson estimate of the default ladder; "
-                 f"exact for sod/noh) vs warm wall time. Dashed: {tol:.0%}; errors of exactly 0 (reference = that level) not drawn",
+                 f"exact for sod/noh) vs warm wall time. Dashed: {tol:.0%}; errors of exactly 0 "
+                 "(reference = that level) not drawn",
                  fontsize=9)
     return fig
 
@@ -224,7 +226,8 @@ def work_precision_worst(ds):
     handles += [Line2D([], [], marker="D", ms=8, mfc="none", mec="0.45", ls="none", label="paper mesh (scale 1)"),
                 Line2D([], [], marker="x", ms=6, color="0.3", ls="none", label="candidate mesh off the ladder"),
                 Line2D([], [], marker="s", ms=10, mfc="none", mec="k", mew=1.5, ls="none", label="library defaults"),
-                Line2D([], [], marker="*", ms=14, color="gold", mec="k", ls="none", label="chosen (cheapest within tol.)")]
+                Line2D([], [], marker="*", ms=14, color="gold", mec="k", ls="none",
+                       label="chosen (cheapest within tol.)")]
     spare[0].legend(handles=handles, loc="center", fontsize=8, frameon=False, title="option set", title_fontsize=8)
     fig.suptitle(f"Worst error over each family's trusted QoIs vs wall time (dashed: {tol:.0%}); square: library "
                  "default, star: cheapest case within the tolerance", fontsize=9)
@@ -253,8 +256,8 @@ def convergence(ds):
             ea = _qoi_error(ds, fam, "default", q, var="rel_error_analytic")
             if fam not in ("sod", "noh") and np.any(np.isfinite(ea)):
                 ok = np.isfinite(n) & np.isfinite(ea)
-                ax.plot(n[ok], _floor(ea[ok]), marker=_MARKERS[i % len(_MARKERS)], ms=3, lw=0.8, ls="--", color=line.get_color(),
-                        label=f"{q} vs App. C")
+                ax.plot(n[ok], _floor(ea[ok]), marker=_MARKERS[i % len(_MARKERS)], ms=3, lw=0.8, ls="--",
+                        color=line.get_color(), label=f"{q} vs App. C")
         _log_axes(ax)
         ax.set_title(fam, fontsize=10)
         ax.set_xlabel("elements")
@@ -314,7 +317,8 @@ def skip_savings(ds):
     sp = ds.skip_speedup.values
     dq = ds.skip_qoi_change_max.values
     method = [str(m) for m in ds.skip_method.values]
-    colors = ["#0072B2" if m == "measured" else "#E69F00" if m.startswith("time-limited") else "#999999" for m in method]
+    colors = ["#0072B2" if m == "measured" else "#E69F00" if m.startswith("time-limited") else "#999999"
+              for m in method]
     ax_t.barh(y, np.where(np.isfinite(sp), sp, 0.0), color=colors)
     for yi, v in zip(y, sp):
         ax_t.text(v if np.isfinite(v) else 1.0, yi, f" {v:.3g}x" if np.isfinite(v) else " n/a", va="center", fontsize=7)

@@ -47,7 +47,6 @@ Outputs allowed to be non-finite, by definition and not by accident:
 from __future__ import annotations
 
 import json
-import math
 import multiprocessing as mp
 import time
 import traceback

@@ -100,7 +100,8 @@ def charge_cases(mesh="paper"):
             from .. import SolverSettings
             from ..scenes import charge
 
-            kwargs.update(n_elements_gas=charge.PAPER_N_ELEMENTS_GAS, settings=SolverSettings(merge_dt=charge.PAPER_MERGE_DT))
+            kwargs.update(n_elements_gas=charge.PAPER_N_ELEMENTS_GAS,
+                          settings=SolverSettings(merge_dt=charge.PAPER_MERGE_DT))
             if shell == "bare":
                 kwargs["n_elements_air"] = charge.air_element_count(charge.PAPER_AIR_SPACING)
             else:
@@ -138,7 +139,10 @@ def _timed(run, kwargs):
 
 def bench(run, cases, repeats, out=sys.stdout):
     """Warm up once, then time every case ``repeats`` times; return the results."""
-    log = lambda text="": print(text, file=out, flush=True)
+
+    def log(text=""):
+        print(text, file=out, flush=True)
+
     label0, kwargs0 = cases[0]
     ds, first_call = _timed(run, kwargs0)
     warmup = dict(case=label0, call_s=first_call, solver_s=float(ds.attrs.get("wall_time_s", float("nan"))))

@@ -29,7 +29,8 @@ RUN_ATTRS = {
     "t_bin": ("s", "output interval of the recorded traces"),
     "n_steps": ("1", "number of time steps taken"),
     "wall_time_s": ("s", "wall-clock time of the solver's time loop (JIT compilation excluded)"),
-    "compile_time_s": ("s", "wall-clock time spent compiling or loading the solver before this run (0: already compiled)"),
+    "compile_time_s": ("s", "wall-clock time spent compiling or loading the solver before this run "
+                            "(0: already compiled)"),
     "t_end": ("s", "simulated time at which the run stopped"),
     "slug_length": ("m", "slug length L = m / (rho rho_init)"),
 }
@@ -406,7 +407,8 @@ def collect_charge(runs):
             units = "m"
         out[name] = _da(np.asarray(values), ("shell",), units, long_name)
     coords = dict(
-        shell=_da(np.asarray(shells, dtype=object), ("shell",), "1", "charge configuration (bare, dry or wet sand shell)"),
+        shell=_da(np.asarray(shells, dtype=object), ("shell",), "1",
+                  "charge configuration (bare, dry or wet sand shell)"),
         standoff=_da(standoffs, ("standoff",), so_ref.attrs.get("units", "m"),
                      so_ref.attrs.get("long_name", "stand-off from the surface of the undeformed shell")),
         sample=_da(np.arange(n_sample), ("sample",), **_coord_attrs()["sample"]),

@@ -1,4 +1,4 @@
-"""Provenance: the attributes every written dataset carries, and the source hashes that decide when a workflow step reruns."""
+"""Provenance: the attributes every written dataset carries, and the source hashes that decide when a step reruns."""
 
 from __future__ import annotations
 

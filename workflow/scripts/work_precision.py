@@ -54,14 +54,17 @@ def run(out, figures, quick, repeats=None, families=None, skip=True, log=None, r
     from sandsim.quality import work_precision
 
     log = log or sys.stdout
-    say = lambda text: print(text, file=log, flush=True)
+
+    def say(text):
+        print(text, file=log, flush=True)
+
     start = time.perf_counter()
     if replot:
         with xr.open_dataset(out) as stored:
             ds = stored.load()
         # the choice is a function of the stored measurements: redo it with this version's rule
-        ds = ds.drop_vars([v for v in ds.data_vars
-                           if str(v).startswith(("chosen_", "library_default_", "n_untrusted", "slug_chosen_", "slug_library_"))])
+        chosen = ("chosen_", "library_default_", "n_untrusted", "slug_chosen_", "slug_library_")
+        ds = ds.drop_vars([v for v in ds.data_vars if str(v).startswith(chosen)])
         ds = ds.merge(work_precision.choose_defaults(ds)).merge(work_precision.choose_slug_defaults(ds))
         draw(ds, figures, say)
         return ds

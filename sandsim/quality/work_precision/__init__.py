@@ -23,7 +23,7 @@ The modules, in the order the study uses them:
 The names below are re-exported here.
 """
 
-from .cases import BaseSizes, case_kwargs, run_case, run_ladders, timed_case, warm_up
+from .cases import BaseSizes, case_kwargs, cfl_step_estimate, run_case, run_ladders, timed_case, warm_up
 from .dataset import ladder_dataset, run_study
 from .defaults import (
     LIBRARY_DEFAULTS,
@@ -101,6 +101,7 @@ __all__ = [
     "gas_density_error",
     "BaseSizes",
     "case_kwargs",
+    "cfl_step_estimate",
     "run_case",
     "timed_case",
     "warm_up",

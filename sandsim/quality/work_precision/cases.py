@@ -107,7 +107,7 @@ def cfl_step_estimate(family, kwargs, t_end, sizes):
     growth limit, the viscous and volume limits, and thinning elements cost.
     """
     from ... import AIR_SECTION5, DRY_SAND_SECTION5, SAND_SECTION4, TNT_SECTION5, WET_SAND_SECTION5
-    from ...scenes.charge import charge_radius, CHARGE_MASS, SHELL_THICKNESS
+    from ...scenes.charge import CHARGE_MASS, SHELL_THICKNESS, charge_radius
     from ...scenes.slug import DEFAULT_MASS_PER_AREA
 
     cfl = kwargs["settings"].cfl
@@ -250,8 +250,8 @@ def run_ladders(families, repeats=3, log=None, sizes=None):
                 case = timed_case(fam, opt, fam.scales[k], sizes, repeats)
                 results[(fam.name, opt.name, k)] = case
                 log_line(log, f"[{fam.name}] {opt.name:16s} level {k} n={case['n_elements']:5d}: "
-                          f"{case['wall_time']:8.3f} s, {case['n_steps']:8d} steps"
-                          + ("" if case["deterministic"] else "  (QoIs differ between repeats!)"))
+                              f"{case['wall_time']:8.3f} s, {case['n_steps']:8d} steps"
+                              + ("" if case["deterministic"] else "  (QoIs differ between repeats!)"))
     return dict(results=results, jit=jit, sizes=sizes)
 
 

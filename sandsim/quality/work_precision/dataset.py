@@ -64,7 +64,7 @@ def ladder_dataset(families, raw, tolerance=DEFAULT_TOLERANCE, repeats=3):
         return np.full(shape, np.nan)
 
     value, rel_err, rel_err_an = nan(F, O, L, Q), nan(F, O, L, Q), nan(F, O, L, Q)
-    wall, solver, steps, steps_est, n_el, merges = nan(F, O, L), nan(F, O, L), nan(F, O, L), nan(F, O, L), nan(F, O, L), nan(F, O, L)
+    wall, solver, steps, steps_est, n_el, merges = (nan(F, O, L) for _ in range(6))
     wall_rep = nan(F, O, L, n_rep)
     determ = np.full((F, O, L), -1, dtype=np.int64)
     scale = nan(F, L)
@@ -167,20 +167,23 @@ def ladder_dataset(families, raw, tolerance=DEFAULT_TOLERANCE, repeats=3):
     qoi = [q for q, _ in quantities]
     stand = [s for _, s in quantities]
     units = [QOI_UNITS[q] for q in qoi]
-    D4, D3, DFQ, DFOQ = ("family", "option", "level", "quantity"), ("family", "option", "level"), ("family", "quantity"), ("family", "option", "quantity")
+    D4, D3 = ("family", "option", "level", "quantity"), ("family", "option", "level")
+    DFQ, DFOQ = ("family", "quantity"), ("family", "option", "quantity")
 
     def var(data, dims, units, long_name, **extra):
         return xr.DataArray(data, dims=dims, attrs=dict(units=units, long_name=long_name, **extra))
 
     ds = xr.Dataset(
         data_vars=dict(
-            value=var(value, D4, "see quantity_units", "value of the quantity of interest (units per quantity: quantity_units)"),
+            value=var(value, D4, "see quantity_units",
+                      "value of the quantity of interest (units per quantity: quantity_units)"),
             rel_error=var(rel_err, D4, "1", "relative error |q - q_ref| / |q_ref| against the family reference "
                           "(Richardson estimate of the default ladder; exact solution for sod/noh)"),
             rel_error_analytic=var(rel_err_an, D4, "1", "relative error against the analytic reference (Appendix C for "
                                    "the loose slug's p_plateau, t_pulse; exact solution for sod/noh)"),
             max_rel_error=var(max_err, D3, "1", "largest rel_error over the family's trusted quantities"),
-            wall_time=var(wall, D3, "s", "median warm wall time of the whole scene call (set-up, solver, post-processing)"),
+            wall_time=var(wall, D3, "s",
+                          "median warm wall time of the whole scene call (set-up, solver, post-processing)"),
             wall_time_repeats=var(wall_rep, D3 + ("repeat",), "s", "warm wall time of each repeat"),
             solver_time=var(solver, D3, "s", "median time in the numba kernel (scene attribute wall_time_s)"),
             n_steps=var(steps, D3, "1", "time steps taken"),
@@ -189,9 +192,10 @@ def ladder_dataset(families, raw, tolerance=DEFAULT_TOLERANCE, repeats=3):
             n_elements=var(n_el, D3, "1", "elements in the mesh at the start (all bodies)"),
             n_merges=var(merges, D3, "1", "element merges during the run"),
             deterministic=var(determ, D3, "1", "1: all repeats gave identical QoIs and step counts; -1: not run"),
-            level_scale=var(scale, ("family", "level"), "1", "element-count factor of the level relative to the library default"),
-            reference=var(ref, DFQ, "see quantity_units", "reference value: Richardson estimate from the 3 finest default "
-                          "levels (finest where not extrapolated; 0 error for sod/noh)"),
+            level_scale=var(scale, ("family", "level"), "1",
+                            "element-count factor of the level relative to the library default"),
+            reference=var(ref, DFQ, "see quantity_units", "reference value: Richardson estimate from the 3 finest "
+                          "default levels (finest where not extrapolated; 0 error for sod/noh)"),
             reference_finest=var(ref_fin, DFQ, "see quantity_units", "value at the finest level of the default option"),
             reference_analytic=var(ref_an, DFQ, "see quantity_units", "analytic reference where one exists"),
             reference_status=var(ref_status, DFQ, "1", "how the reference was obtained: "
@@ -204,29 +208,39 @@ def ladder_dataset(families, raw, tolerance=DEFAULT_TOLERANCE, repeats=3):
             merge_dt=var(merge_dt, D3, "s", "merge floor of the run (0: never merge)"),
             cfl=var(cfl, D3, "1", "CFL number of the run"),
             observed_order=var(order, DFOQ, "1", "observed order from the 3 finest levels of the option, "
-                               "log2((q_4h-q_2h)/(q_2h-q_h)) (sod/noh: log2(e_2h/e_h)); NaN: non-monotone or zero differences"),
+                               "log2((q_4h-q_2h)/(q_2h-q_h)) (sod/noh: log2(e_2h/e_h)); NaN: non-monotone or zero "
+                               "differences"),
             fitted_order=var(order_fit, DFOQ, "1", "least-squares order of rel_error vs n_elements (error ~ n^-p)"),
-            richardson_estimate=var(rich, DFOQ, "see quantity_units", "Richardson estimate from the option's own 3 finest levels"),
-            cost_exponent=var(cost_exp, ("family", "option"), "1", "fitted b of wall_time ~ n_elements^b over the 3 finest levels"),
-            steps_exponent=var(steps_exp, ("family", "option"), "1", "fitted b of n_steps ~ n_elements^b over the 3 finest levels"),
+            richardson_estimate=var(rich, DFOQ, "see quantity_units",
+                                    "Richardson estimate from the option's own 3 finest levels"),
+            cost_exponent=var(cost_exp, ("family", "option"), "1",
+                              "fitted b of wall_time ~ n_elements^b over the 3 finest levels"),
+            steps_exponent=var(steps_exp, ("family", "option"), "1",
+                               "fitted b of n_steps ~ n_elements^b over the 3 finest levels"),
             jit_time=var(jit, ("family",), "s", "time of the first call of this scene kind in the process (numba "
                          "compilation or cache load; 0: already compiled by an earlier family)"),
             default_level=var(default_level, ("family",), "1", "level index of the library-default element count"),
         ),
         coords=dict(
             family=xr.DataArray(fam_names, dims="family", attrs=dict(long_name="scene family")),
-            family_description=xr.DataArray([f.description for f in families], dims="family", attrs=dict(long_name="family parameters")),
+            family_description=xr.DataArray([f.description for f in families], dims="family",
+                                            attrs=dict(long_name="family parameters")),
             option=xr.DataArray(options, dims="option", attrs=dict(long_name="option set (solver settings)")),
-            option_description=xr.DataArray([opt_desc[o] for o in options], dims="option", attrs=dict(long_name="what the option set changes")),
-            level=xr.DataArray(np.arange(n_levels), dims="level", attrs=dict(long_name="refinement level (elements double per level)")),
-            quantity=xr.DataArray(labels, dims="quantity", attrs=dict(long_name="quantity of interest (and stand-off)")),
+            option_description=xr.DataArray([opt_desc[o] for o in options], dims="option",
+                                            attrs=dict(long_name="what the option set changes")),
+            level=xr.DataArray(np.arange(n_levels), dims="level",
+                               attrs=dict(long_name="refinement level (elements double per level)")),
+            quantity=xr.DataArray(labels, dims="quantity",
+                                  attrs=dict(long_name="quantity of interest (and stand-off)")),
             qoi=xr.DataArray(qoi, dims="quantity", attrs=dict(long_name="quantity of interest")),
-            standoff=xr.DataArray(np.asarray(stand, dtype=float), dims="quantity", attrs=dict(units="m", long_name="gauge stand-off (NaN: scalar QoI)")),
+            standoff=xr.DataArray(np.asarray(stand, dtype=float), dims="quantity",
+                                  attrs=dict(units="m", long_name="gauge stand-off (NaN: scalar QoI)")),
             quantity_units=xr.DataArray(units, dims="quantity", attrs=dict(long_name="units of the quantity")),
             repeat=xr.DataArray(np.arange(n_rep), dims="repeat", attrs=dict(long_name="timing repeat")),
         ),
     )
-    ds.attrs.update(tolerance=float(tolerance), repeats=int(repeats), min_order=MIN_ORDER, noise_fraction=NOISE_FRACTION)
+    ds.attrs.update(tolerance=float(tolerance), repeats=int(repeats), min_order=MIN_ORDER,
+                    noise_fraction=NOISE_FRACTION)
     return ds
 
 
@@ -253,7 +267,8 @@ def run_study(quick=False, repeats=None, families=None, tolerance=DEFAULT_TOLERA
     t_ladders = time.perf_counter() - start
     if skip:
         entries = run_skip_study(fams, repeats=repeats, quick=quick, log=log, sizes=sizes, ladder_raw=raw)
-        trusted = {f: {q: bool(ds.trusted.sel(family=f, quantity=q)) for q in ds.quantity.values} for f in ds.family.values}
+        trusted = {f: {q: bool(ds.trusted.sel(family=f, quantity=q)) for q in ds.quantity.values}
+                   for f in ds.family.values}
         ds = ds.merge(skip_dataset(entries, list(ds.quantity.values), trusted))
     elapsed = time.perf_counter() - start
     ds.attrs.update(provenance_attrs("sandsim work-precision study: cost and accuracy of the solver's options"))

@@ -13,6 +13,7 @@ one joint choice the slug scene needs.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import NamedTuple
 
@@ -94,7 +95,10 @@ def choose_slug_defaults(ds, tolerance=None, families=("loose_slug", "dense_slug
                    float(err[:, j, k].max()), bool(ok[j, k])) for j, k in zip(*np.nonzero(ran))]
     best, within = _cheapest(cases)
     n_el, cfl = best.n_elements, best.cfl
-    scalar = lambda value, units, long_name: xr.DataArray(value, attrs=dict(units=units, long_name=long_name))
+
+    def scalar(value, units, long_name):
+        return xr.DataArray(value, attrs=dict(units=units, long_name=long_name))
+
     return xr.Dataset(dict(
         slug_chosen_option=xr.DataArray(best.name, attrs=dict(
             units="", long_name=f"slug scene: cheapest ladder option with every slug family within "
@@ -122,8 +126,9 @@ def choose_defaults(ds, tolerance=None):
     A candidate qualifies by its own error.  "Within" means within
     :data:`SELECTION_MARGIN` × ``tolerance``; cost is the median warm wall
     time, with near-ties (:data:`TIME_TIE`) going to the more accurate case.
-    The verification families (Sod, Noh) are left out.  Returns a dataset on ``family`` with the choice, its error, time,
-    CFL and merge floor, and the library defaults' error and time (the
+    The verification families (Sod, Noh) are left out.  Returns a dataset on
+    ``family`` with the choice, its error, time, CFL and merge floor, and the
+    library defaults' error and time (the
     ``library_defaults`` candidate; without candidates, the ladder's default
     option at the paper-mesh level).  Where no case qualifies,
     ``chosen_within_tolerance`` is 0 and the most accurate case is reported.
@@ -160,8 +165,9 @@ def choose_defaults(ds, tolerance=None):
                 e, t = float(ds.candidate_max_rel_error.values[i]), float(ds.candidate_wall_time.values[i])
                 if not (np.isfinite(e) and np.isfinite(t)):
                     continue
-                case = _Case(str(ds.candidate.values[i]).split(":", 1)[1], -1, float(ds.candidate_n_elements.values[i]),
-                             float(ds.candidate_cfl.values[i]), float(ds.candidate_merge_dt.values[i]), t, e, e <= limit)
+                case = _Case(str(ds.candidate.values[i]).split(":", 1)[1], -1,
+                             float(ds.candidate_n_elements.values[i]), float(ds.candidate_cfl.values[i]),
+                             float(ds.candidate_merge_dt.values[i]), t, e, e <= limit)
                 cases.append(case)
                 if int(ds.candidate_is_library_default.values[i]):
                     library = case
@@ -186,26 +192,33 @@ def choose_defaults(ds, tolerance=None):
                                                        & (ds.trusted.sel(family=f).values == 0))))
         out["speedup"].append(float(library.wall_time / best.wall_time))
         # the ladder's default option at the library's mesh and CFL is the library defaults too
-        same_setup = (best.name == "default" and library.name == LIBRARY_DEFAULTS and best.n_elements == library.n_elements
-                      and math.isclose(best.cfl, library.cfl))
+        same_setup = (best.name == "default" and library.name == LIBRARY_DEFAULTS
+                      and best.n_elements == library.n_elements and math.isclose(best.cfl, library.cfl))
         out["is_library"].append(int(best is library or best.name == LIBRARY_DEFAULTS or same_setup))
     D = ("family",)
-    var = lambda data, units, long_name: xr.DataArray(np.asarray(data), dims=D, attrs=dict(units=units, long_name=long_name))
+
+    def var(data, units, long_name):
+        return xr.DataArray(np.asarray(data), dims=D, attrs=dict(units=units, long_name=long_name))
+
     return xr.Dataset(dict(
         chosen_option=var(out["option"], "", f"cheapest case (ladder option set, or candidate) with every trusted QoI "
-                          f"within {tolerance:g} of the reference (ladder: at this and every finer level of the option)"),
+                          f"within {tolerance:g} of the reference (ladder: at this and every finer level of the "
+                          "option)"),
         chosen_level=var(out["level"], "1", "its ladder level (-1: a candidate off the ladder)"),
         chosen_n_elements=var(out["n_elements"], "1", "its element count"),
         chosen_cfl=var(out["cfl"], "1", "its CFL number"),
         chosen_merge_dt=var(out["merge_dt"], "s", "its merge floor (0: never merge)"),
         chosen_wall_time=var(out["wall_time"], "s", "its median warm wall time"),
         chosen_max_rel_error=var(out["max_rel_error"], "1", "its largest relative error over the trusted QoIs"),
-        chosen_within_tolerance=var(out["within"], "1", "1: meets the tolerance; 0: nothing did, the most accurate case is given"),
+        chosen_within_tolerance=var(out["within"], "1",
+                                    "1: meets the tolerance; 0: nothing did, the most accurate case is given"),
         library_default_wall_time=var(out["default_wall_time"], "s", "wall time of the library defaults"),
-        library_default_max_rel_error=var(out["default_max_rel_error"], "1", "largest relative error of the library defaults"),
+        library_default_max_rel_error=var(out["default_max_rel_error"], "1",
+                                          "largest relative error of the library defaults"),
         library_default_within_tolerance=var(out["default_within"], "1", "1: the library defaults meet the tolerance"),
         n_untrusted=var(out["n_untrusted"], "1", "quantities excluded from the criterion (unresolved by the ladder)"),
-        chosen_speedup=var(out["speedup"], "1", "library-default wall time over the chosen case's (1: the defaults are the choice)"),
+        chosen_speedup=var(out["speedup"], "1",
+                           "library-default wall time over the chosen case's (1: the defaults are the choice)"),
         chosen_is_library_default=var(out["is_library"], "1", "1: the chosen case is the library defaults"),
     ), coords=dict(family=ds.family))
 
@@ -240,7 +253,8 @@ def default_candidates(family, quick=False):
         for n_gas, spacing in BARE_CANDIDATES:
             n_air = air_element_count(spacing, STANDOFFS)
             out.append((f"bare_gas{n_gas}_air{spacing * 1e3:g}mm", f"{n_gas} gas, {spacing * 1e3:g} mm air "
-                        f"({n_air} elements), the library's merge rule", dict(n_elements_gas=n_gas, n_elements_air=n_air)))
+                        f"({n_air} elements), the library's merge rule",
+                        dict(n_elements_gas=n_gas, n_elements_air=n_air)))
     else:
         lib_mesh = DEFAULT_MESH[shell]
         for n_sand, merge in SAND_CANDIDATES:
@@ -262,8 +276,7 @@ def run_default_candidates(families, ds, repeats=3, quick=False, log=None):
     calls, the steps, and the relative error of each QoI against the ladder's
     reference, with its maximum over the family's trusted QoIs.
     """
-    from ...scenes.charge import run_charge
-    from ...scenes.slug import run_slug
+    from ... import run_charge, run_slug
 
     labels = list(ds.quantity.values)
     rows = []
@@ -274,9 +287,9 @@ def run_default_candidates(families, ds, repeats=3, quick=False, log=None):
         trusted = ds.trusted.sel(family=fam.name)
         for name, description, over in default_candidates(fam, quick):
             if fam.kind == "slug":
-                call = lambda over=over: run_slug(**fam.params, record_profiles=False, **over)
+                call = functools.partial(run_slug, **fam.params, record_profiles=False, **over)
             else:
-                call = lambda over=over: run_charge(**fam.params, standoffs=STANDOFFS, n_snapshots=0, **over)
+                call = functools.partial(run_charge, **fam.params, standoffs=STANDOFFS, n_snapshots=0, **over)
             wall, out = median_call(call, repeats)
             values = qoi_values(fam, out)
             err = np.full(len(labels), np.nan)
@@ -293,10 +306,13 @@ def run_default_candidates(families, ds, repeats=3, quick=False, log=None):
                              worst=str(labels[int(np.nanargmax(np.where((trusted.values == 1), err, np.nan)))])
                              if use.size else ""))
             log_line(log, f"[defaults] {rows[-1]['name']}: {wall:.3f} s, max error {rows[-1]['max_err']:.2e} "
-                      f"({rows[-1]['worst']})")
+                          f"({rows[-1]['worst']})")
     D = ("candidate",)
-    arr = lambda key, units, long_name, dtype=float: xr.DataArray(np.array([r[key] for r in rows], dtype=dtype), dims=D,
-                                                                    attrs=dict(units=units, long_name=long_name))
+
+    def arr(key, units, long_name, dtype=float):
+        return xr.DataArray(np.array([r[key] for r in rows], dtype=dtype), dims=D,
+                            attrs=dict(units=units, long_name=long_name))
+
     return xr.Dataset(dict(
         candidate_wall_time=arr("wall", "s", "median warm wall time of the candidate"),
         candidate_n_steps=arr("steps", "1", "time steps"),
@@ -312,7 +328,8 @@ def run_default_candidates(families, ds, repeats=3, quick=False, log=None):
     ), coords=dict(
         candidate=xr.DataArray([r["name"] for r in rows], dims=D, attrs=dict(long_name="family:candidate")),
         candidate_family=xr.DataArray([r["family"] for r in rows], dims=D, attrs=dict(long_name="family")),
-        candidate_description=xr.DataArray([r["description"] for r in rows], dims=D, attrs=dict(long_name="mesh and settings")),
+        candidate_description=xr.DataArray([r["description"] for r in rows], dims=D,
+                                           attrs=dict(long_name="mesh and settings")),
         candidate_is_library_default=xr.DataArray(np.array([int(r["library"]) for r in rows]), dims=D,
                                                   attrs=dict(units="1", long_name="1: the library's default settings")),
         candidate_worst_quantity=xr.DataArray([r["worst"] for r in rows], dims=D,

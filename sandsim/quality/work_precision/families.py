@@ -170,8 +170,11 @@ def study_families(quick=False):
         slug_scales = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
         charge_scales = (0.25, 0.5, 1.0, 2.0, 4.0)
         gas_scales = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
-        common = lambda top: (OptionSet("cfl_0.25", "CFL 0.25", cfl=0.25, max_scale=top),
-                              OptionSet("cfl_0.9", "CFL 0.9", cfl=0.9, max_scale=top))
+
+        def common(top):
+            return (OptionSet("cfl_0.25", "CFL 0.25", cfl=0.25, max_scale=top),
+                    OptionSet("cfl_0.9", "CFL 0.9", cfl=0.9, max_scale=top))
+
         explicit = "explicit Bagnold update (loose slug: O(n^2) steps, to 240 elements)"
         slug_opts = (OptionSet("default", "library defaults (CFL 0.25)"),
                      OptionSet("cfl_0.5", "CFL 0.5 (the paper-mesh setting)", cfl=0.5),

@@ -172,7 +172,8 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
         t_fixed = SLUG_FIXED_END_FACTOR * slug_pulse_time_scale(sand, DEFAULT_MASS_PER_AREA, fam.params["v0"])
         t_without, ds_without = median_call(slug_call(fam, stop="time", t_end=t_fixed), repeats)
         entries.append(SkipResult(
-            f"stop_criterion_{name}", name, f"stop when the slug has left the target for good (t = {ds_with.attrs['t_end']:.3g} s) "
+            f"stop_criterion_{name}", name,
+            f"stop when the slug has left the target for good (t = {ds_with.attrs['t_end']:.3g} s) "
             f"vs a fixed end at {t_fixed:.3g} s", "measured", t_with, t_without, ds_with.attrs["n_steps"],
             ds_without.attrs["n_steps"], changes=_changes(qoi_values(fam, ds_without), qoi_values(fam, ds_with))))
         log_line(log, f"[skip] {entries[-1].name}: {t_with:.3f} s vs {t_without:.3f} s")
@@ -180,10 +181,14 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
         fam = fams[name]
         t_with, ds_with = base_charge(name)
         t_without, ds_without = median_call(charge_call(fam, stop="time", t_end=CHARGE_FIXED_END), repeats)
-        what = "positive phase over at every gauge" if name == "bare" else "sand's trailing edge past the farthest gauge"
+        if name == "bare":
+            what = "positive phase over at every gauge"
+        else:
+            what = "sand's trailing edge past the farthest gauge"
         entries.append(SkipResult(
-            f"stop_criterion_{name}", name, f"stop when the {what} (t = {ds_with.attrs['t_end'] * 1e3:.2f} ms) vs a fixed "
-            f"end at {CHARGE_FIXED_END * 1e3:g} ms", "measured", t_with, t_without, ds_with.attrs["n_steps"],
+            f"stop_criterion_{name}", name,
+            f"stop when the {what} (t = {ds_with.attrs['t_end'] * 1e3:.2f} ms) vs a fixed end at "
+            f"{CHARGE_FIXED_END * 1e3:g} ms", "measured", t_with, t_without, ds_with.attrs["n_steps"],
             ds_without.attrs["n_steps"], changes=_changes(qoi_values(fam, ds_without), qoi_values(fam, ds_with))))
         log_line(log, f"[skip] {entries[-1].name}: {t_with:.2f} s vs {t_without:.2f} s")
 
@@ -199,14 +204,16 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
         ch = {k: v for k, v in ch.items() if np.isfinite(a[k]) and np.isfinite(b[k]) and b[k] != 0.0}
         mom = float(relative_change(float(ds_with["sand_momentum"]), float(ds_without["sand_momentum"])))
         entries.append(SkipResult(
-            f"merging_{name}", name, f"merge thinning elements (merge_dt {ds_with.attrs['merge_dt']:g} s) vs never; both run to "
+            f"merging_{name}", name,
+            f"merge thinning elements (merge_dt {ds_with.attrs['merge_dt']:g} s) vs never; both run to "
             f"{MERGE_OFF_WINDOW * 1e3:g} ms only", f"time-limited ({MERGE_OFF_WINDOW * 1e3:g} ms)", t_with, t_without,
             ds_with.attrs["n_steps"], ds_without.attrs["n_steps"], changes=ch,
             note=f"{int(ds_with.attrs['n_merges'])} merges; sand momentum changes by {mom:.2e}; QoIs defined by "
                  f"{MERGE_OFF_WINDOW * 1e3:g} ms only (the nearest gauge, partial impulse)"))
         log_line(log, f"[skip] {entries[-1].name}: {t_with:.2f} s vs {t_without:.2f} s")
         if ladder_raw is not None:
-            merge_opts = [o for o in fam.options if o.merge_dt is not None and o.merge_rule == "fixed"] + [fam.default_option]
+            merge_opts = [o for o in fam.options if o.merge_dt is not None and o.merge_rule == "fixed"]
+            merge_opts.append(fam.default_option)
             pts = []
             for o in merge_opts:
                 case = from_ladder(name, o.name, fam.default_scale)
@@ -223,7 +230,8 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
                 labels = [quantity_label(q, s) for q, s in family_quantities(fam)]
                 steps_fit = fitted_exponent(dts, [p[1]["n_steps"] for p in pts])
                 entries.append(SkipResult(
-                    f"merging_extrapolated_{name}", name, f"QoI change of merge_dt {DEFAULT_MERGE_DT:g} s from merge_dt -> 0, "
+                    f"merging_extrapolated_{name}", name,
+                    f"QoI change of merge_dt {DEFAULT_MERGE_DT:g} s from merge_dt -> 0, "
                     f"linear fit over merge_dt {', '.join(f'{d:g}' for d in dts[:3])} s at the default level",
                     "extrapolated (QoIs only)", base["wall_time"], math.nan, base["n_steps"], math.nan,
                     changes={lab: float(relative_change(base["values"][c], q0[c])) for c, lab in enumerate(labels)},
@@ -275,7 +283,8 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
         avoided = int(math.ceil(float(ds_with.attrs["slug_length"]) / spacing))
         n = int(ds_with.attrs["n_elements"])
         entries.append(SkipResult(
-            f"structural_no_gas_{name}", name, "no gas body: the slug flies in vacuum (section 4)", "estimated (lower bound)",
+            f"structural_no_gas_{name}", name, "no gas body: the slug flies in vacuum (section 4)",
+            "estimated (lower bound)",
             t_with, t_with * (n + avoided) / n, ds_with.attrs["n_steps"], ds_with.attrs["n_steps"], avoided,
             note=f"an air column of the slug's length at the bare charge's air spacing ({spacing * 1e3:.2f} mm) "
                  "would add these elements; the section 4 model has none"))
@@ -315,7 +324,10 @@ def skip_dataset(entries, quantity_labels, trusted_by_family=None):
             if change_max[i] == 0.0:
                 change_argmax[i] = "(all 0)"
     D = ("skip",)
-    arr = lambda data, units, long_name: xr.DataArray(np.asarray(data), dims=D, attrs=dict(units=units, long_name=long_name))
+
+    def arr(data, units, long_name):
+        return xr.DataArray(np.asarray(data), dims=D, attrs=dict(units=units, long_name=long_name))
+
     t_with = np.array([e.time_with for e in entries], dtype=float)
     t_without = np.array([e.time_without for e in entries], dtype=float)
     return xr.Dataset(dict(
@@ -324,15 +336,20 @@ def skip_dataset(entries, quantity_labels, trusted_by_family=None):
         skip_speedup=arr(t_without / t_with, "1", "time without over time with"),
         skip_steps_with=arr([e.steps_with for e in entries], "1", "steps with the shortcut"),
         skip_steps_without=arr([e.steps_without for e in entries], "1", "steps without it"),
-        skip_elements_avoided=arr([e.elements_avoided for e in entries], "1", "elements not modelled (structural entries)"),
+        skip_elements_avoided=arr([e.elements_avoided for e in entries], "1",
+                                  "elements not modelled (structural entries)"),
         skip_qoi_change=xr.DataArray(change, dims=("skip", "quantity"), attrs=dict(
-            units="1", long_name="relative change of each QoI caused by the shortcut, |q_without - q_with| / |q_with|")),
+            units="1",
+            long_name="relative change of each QoI caused by the shortcut, |q_without - q_with| / |q_with|")),
         skip_qoi_change_max=arr(change_max, "1", "largest skip_qoi_change over the family's trusted quantities"),
     ), coords=dict(
         skip=xr.DataArray([e.name for e in entries], dims=D, attrs=dict(long_name="shortcut")),
         skip_family=xr.DataArray([e.family for e in entries], dims=D, attrs=dict(long_name="family")),
-        skip_description=xr.DataArray([e.description for e in entries], dims=D, attrs=dict(long_name="with vs without")),
-        skip_method=xr.DataArray([e.method for e in entries], dims=D, attrs=dict(long_name="how 'without' was obtained")),
+        skip_description=xr.DataArray([e.description for e in entries], dims=D,
+                                      attrs=dict(long_name="with vs without")),
+        skip_method=xr.DataArray([e.method for e in entries], dims=D,
+                                 attrs=dict(long_name="how 'without' was obtained")),
         skip_note=xr.DataArray([e.note for e in entries], dims=D, attrs=dict(long_name="remarks")),
-        skip_qoi_change_argmax=xr.DataArray(change_argmax, dims=D, attrs=dict(long_name="the quantity of skip_qoi_change_max")),
+        skip_qoi_change_argmax=xr.DataArray(change_argmax, dims=D,
+                                            attrs=dict(long_name="the quantity of skip_qoi_change_max")),
     ))

@@ -42,7 +42,8 @@ def work_precision_table(ds):
         lines += ["Work-precision at the library defaults (run_slug / run_charge as called without mesh or solver "
                   "arguments); error = max over stand-offs of |q - q_ref|/|q_ref| against the ladder's reference "
                   "(trusted stand-offs; '*' = some stand-offs untrusted/excluded)", ""]
-        head = f"{'family':11s} {'n_el':>6s} {'cfl':>5s} {'merge_dt':>8s} {'time [s]':>9s} {'steps':>8s}  errors per QoI"
+        head = (f"{'family':11s} {'n_el':>6s} {'cfl':>5s} {'merge_dt':>8s} {'time [s]':>9s} {'steps':>8s}  "
+                "errors per QoI")
         lines += [head, "-" * len(head)]
         for i in np.nonzero(ds.candidate_is_library_default.values == 1)[0]:
             fam = str(ds.candidate_family.values[i])
@@ -55,8 +56,10 @@ def work_precision_table(ds):
                     continue
                 use = err[sel & tr] if np.any(sel & tr) else err[sel]
                 parts.append(f"{q}={_fmt(float(use.max()), '.2e')}{'*' if np.any(sel & ~tr) else ''}")
-            lines.append(f"{fam:11s} {float(ds.candidate_n_elements.values[i]):6.0f} {float(ds.candidate_cfl.values[i]):5.2f} "
-                         f"{float(ds.candidate_merge_dt.values[i]):8.2g} {float(ds.candidate_wall_time.values[i]):9.3f} "
+            lines.append(f"{fam:11s} {float(ds.candidate_n_elements.values[i]):6.0f} "
+                         f"{float(ds.candidate_cfl.values[i]):5.2f} "
+                         f"{float(ds.candidate_merge_dt.values[i]):8.2g} "
+                         f"{float(ds.candidate_wall_time.values[i]):9.3f} "
                          f"{float(ds.candidate_n_steps.values[i]):8.0f}  " + ", ".join(parts))
         lines.append("")
     lines += ["Work-precision at the paper's meshes (option 'default', scale 1: slug 120 elements, charges 100 + 400 "
@@ -77,7 +80,8 @@ def work_precision_table(ds):
         an = ds.rel_error_analytic.sel(family=fam, option="default").values[k]
         extra = ""
         if fam != "sod" and fam != "noh" and np.any(np.isfinite(an)):
-            extra = "; vs App. C: " + ", ".join(f"{ds.quantity.values[c]}={an[c]:.2e}" for c in np.nonzero(np.isfinite(an))[0])
+            extra = "; vs App. C: " + ", ".join(f"{ds.quantity.values[c]}={an[c]:.2e}"
+                                                for c in np.nonzero(np.isfinite(an))[0])
         lines.append(f"{fam:11s} {n:6.0f} {t:9.3f} {st:8.0f} {float(ds.jit_time.sel(family=fam)):8.2f}  "
                      + ", ".join(parts) + extra)
     lines.append("")
@@ -123,10 +127,10 @@ def defaults_table(ds):
     tol = float(ds.attrs.get("tolerance", DEFAULT_TOLERANCE))
     lines = [f"Defaults chosen from the study: cheapest case with every trusted QoI within {SELECTION_MARGIN:g} x "
              f"{tol:.0%} of the reference (ladder option set/level: there and at every finer level of the same option "
-             f"set; or a candidate mesh); cases within {TIME_TIE:g}x of the cheapest time are tied and the most accurate "
-             "wins", ""]
-    head = (f"{'family':11s} {'option':34s} {'n_el':>6s} {'cfl':>4s} {'merge_dt':>8s} {'time [s]':>9s} {'max err':>9s} {'ok':>3s} | "
-            f"{'lib. default: time':>18s} {'max err':>9s} {'= lib.':>6s}  untrusted")
+             f"set; or a candidate mesh); cases within {TIME_TIE:g}x of the cheapest time are tied and the most "
+             "accurate wins", ""]
+    head = (f"{'family':11s} {'option':34s} {'n_el':>6s} {'cfl':>4s} {'merge_dt':>8s} {'time [s]':>9s} "
+            f"{'max err':>9s} {'ok':>3s} | {'lib. default: time':>18s} {'max err':>9s} {'= lib.':>6s}  untrusted")
     lines += [head, "-" * len(head)]
     for fam in ds.family.values:
         if fam in VERIFICATION_FAMILIES:
@@ -140,20 +144,26 @@ def defaults_table(ds):
         lines.append(f"{fam:11s} {str(c.chosen_option.values):34s} {float(c.chosen_n_elements):6.0f} "
                      f"{float(c.chosen_cfl):4.2g} {float(c.chosen_merge_dt):8.2g} "
                      f"{float(c.chosen_wall_time):9.3f} {float(c.chosen_max_rel_error):9.2e} "
-                     f"{'yes' if int(c.chosen_within_tolerance) else 'NO':>3s} | {float(c.library_default_wall_time):18.3f} "
+                     f"{'yes' if int(c.chosen_within_tolerance) else 'NO':>3s} | "
+                     f"{float(c.library_default_wall_time):18.3f} "
                      f"{float(c.library_default_max_rel_error):9.2e} {is_lib:>6s}  "
                      + (", ".join(untr) if untr else "-"))
     if "slug_chosen_option" in ds:
-        lines.append(f"slug scene, loose and dense jointly (run_slug has one default): {str(ds.slug_chosen_option.values)}, "
+        lines.append(f"slug scene, loose and dense jointly (run_slug has one default): "
+                     f"{str(ds.slug_chosen_option.values)}, "
                      f"{float(ds.slug_chosen_n_elements):.0f} elements, CFL {float(ds.slug_chosen_cfl):g}, "
-                     f"{float(ds.slug_chosen_wall_time):.3f} s for both, max error {float(ds.slug_chosen_max_rel_error):.2e}; "
+                     f"{float(ds.slug_chosen_wall_time):.3f} s for both, "
+                     f"max error {float(ds.slug_chosen_max_rel_error):.2e}; "
                      f"the library default {'is' if int(ds.slug_library_default_is_chosen) else 'is NOT'} this choice")
     if "candidate" in ds.dims:
-        lines += ["", "Candidates off the ladder (and the library defaults, '<-'), errors against the ladder's reference:"]
+        lines += ["", "Candidates off the ladder (and the library defaults, '<-'), errors against the ladder's "
+                      "reference:"]
         for i in range(ds.sizes["candidate"]):
             lines.append(f"  {str(ds.candidate.values[i]):36s} n={float(ds.candidate_n_elements.values[i]):6.0f} "
-                         f"merge_dt={float(ds.candidate_merge_dt.values[i]):8.2g} t={float(ds.candidate_wall_time.values[i]):7.3f} s "
-                         f"max err={float(ds.candidate_max_rel_error.values[i]):9.2e} ({ds.candidate_worst_quantity.values[i]})"
+                         f"merge_dt={float(ds.candidate_merge_dt.values[i]):8.2g} "
+                         f"t={float(ds.candidate_wall_time.values[i]):7.3f} s "
+                         f"max err={float(ds.candidate_max_rel_error.values[i]):9.2e} "
+                         f"({ds.candidate_worst_quantity.values[i]})"
                          + ("  <- library defaults" if int(ds.candidate_is_library_default.values[i]) else ""))
     return "\n".join(lines)
 
@@ -175,8 +185,10 @@ def skip_table(ds):
         note = str(s.skip_note.values)
         arg = str(s.skip_qoi_change_argmax.values) if "skip_qoi_change_argmax" in s else ""
         arg = "" if float(s.skip_qoi_change_max) == 0.0 else arg
-        lines.append(f"{str(name):34s} {_fmt(float(s.skip_time_with), '9.3f'):>9s} {_fmt(float(s.skip_time_without), '11.3f'):>11s} "
-                     f"{_fmt(float(s.skip_speedup), '8.2f'):>8s} {steps:>19s} {_fmt(float(s.skip_qoi_change_max), '9.2e'):>9s} "
+        lines.append(f"{str(name):34s} {_fmt(float(s.skip_time_with), '9.3f'):>9s} "
+                     f"{_fmt(float(s.skip_time_without), '11.3f'):>11s} "
+                     f"{_fmt(float(s.skip_speedup), '8.2f'):>8s} {steps:>19s} "
+                     f"{_fmt(float(s.skip_qoi_change_max), '9.2e'):>9s} "
                      f"{arg:18s} "
                      f"{str(s.skip_method.values)}{extra}" + (f"; {note}" if note else ""))
     return "\n".join(lines)
@@ -186,6 +198,7 @@ def full_report(ds):
     """All tables, as printed by the work-precision script and written next to the figures."""
     parts = [f"sandsim {ds.attrs.get('sandsim_version', '?')} work-precision study "
              f"({'quick' if int(ds.attrs.get('quick', 0)) else 'full'}, {int(ds.attrs.get('repeats', 1))} repeat(s), "
-             f"{ds.attrs.get('cpu_count', '?')} CPU(s)); total {float(ds.attrs.get('total_wall_time_s', math.nan)):.0f} s",
+             f"{ds.attrs.get('cpu_count', '?')} CPU(s)); "
+             f"total {float(ds.attrs.get('total_wall_time_s', math.nan)):.0f} s",
              work_precision_table(ds), orders_table(ds), defaults_table(ds), skip_table(ds)]
     return "\n\n".join(parts) + "\n"

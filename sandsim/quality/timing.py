@@ -227,7 +227,7 @@ def main(argv=None):
         parser.error(f"--repeats must be >= {MIN_REPEATS}")
 
     if args.scene == "slug":
-        from ..scenes.slug import run_slug as run
+        from .. import run_slug as run
 
         cases = slug_cases(args.mesh)
     else:

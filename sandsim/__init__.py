@@ -4,11 +4,16 @@ Public entry points::
 
     import sandsim
     ds = sandsim.run_slug(rho_init=0.1, e=0.9, v0=500.0)       # §4 slug impact
+    ds = sandsim.run_charge("wet")                              # §5 sand-encased charge
+
+Each scene is also available in three parts: ``build_slug`` / ``build_charge``
+(same arguments) return a configured problem, ``sandsim.solver.integrate.run``
+integrates it, and ``assemble_slug`` / ``assemble_charge`` make the dataset.
 """
 
 from ._version import __version__
-from .scenes.slug import run_slug
-from .scenes.charge import run_charge
+from .scenes.slug import build_slug, run_slug
+from .scenes.charge import build_charge, run_charge
 from .solver.integrate import SolverError, SolverSettings
 from .solver.mesh import ArtificialViscosity
 from .materials.presets import (
@@ -25,6 +30,8 @@ __all__ = [
     "__version__",
     "run_slug",
     "run_charge",
+    "build_slug",
+    "build_charge",
     "SolverError",
     "SolverSettings",
     "ArtificialViscosity",

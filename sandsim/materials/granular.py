@@ -37,6 +37,12 @@ def linear_concentration(rho_bar):
 
 
 @njit(cache=True)
+def bagnold_g(lam, prefactor):
+    """g of Eq. 3.18 with f = eλ (Eq. 3.20): g = λ² · e ζ ρ D², ``prefactor`` from :func:`bagnold_prefactor`."""
+    return lam * lam * prefactor
+
+
+@njit(cache=True)
 def bagnold_prefactor(e, rho_s, diameter):
     """The part of g (Eq. 3.18) that does not depend on density: e ζ ρ D².
 
@@ -44,6 +50,39 @@ def bagnold_prefactor(e, rho_s, diameter):
     """
     zeta = math.pi * (1.0 + e) / 6.0
     return e * zeta * rho_s * diameter * diameter
+
+
+@njit(cache=True)
+def equivalent_strain_rate(d_r, d_t):
+    """ε̇_e = sqrt(2/3 ε̇'_ij ε̇'_ij) (Eq. 3.13) for axisymmetric rates (d_r, d_t, d_t): 2/3 |d_r - d_t|."""
+    return (2.0 / 3.0) * abs(d_r - d_t)
+
+
+@njit(cache=True)
+def bagnold_flow_rate(d_r, d_t, d_kk, alpha, beta):
+    """ε̇_f = α ε̇_e - β ε̇_m (Eq. 3.15); the Bagnold stress acts only while it is positive (Eq. 3.21)."""
+    return alpha * equivalent_strain_rate(d_r, d_t) - beta * d_kk
+
+
+@njit(cache=True)
+def bagnold_tangent(g, alpha, beta, rate):
+    """Upper bound on dσ_r/dε̇_r of Eq. 3.21 at strain-rate magnitude ``rate`` [Pa s].
+
+    Uniaxial compression gives σ_r = -(2/3) g (2α/3+β)² ε̇², whose slope is
+    (4/3) g (2α/3+β)² |ε̇|; the hoop rates enter with the same bound.
+    """
+    k = 2.0 * alpha / 3.0 + beta
+    return (4.0 / 3.0) * g * k * k * rate
+
+
+@njit(cache=True)
+def bagnold_secant_viscosity(g, alpha, beta, rate):
+    """Secant viscosity μ = σ_r/ε̇_r of Eq. 3.21 in uniaxial compression at ``rate`` < 0 [Pa s].
+
+    σ_r = -(2/3) g (2α/3+β)² ε̇², so μ = (2/3) g (2α/3+β)² (-ε̇).
+    """
+    k = 2.0 * alpha / 3.0 + beta
+    return (2.0 / 3.0) * g * k * k * (-rate)
 
 
 @njit(cache=True)
@@ -73,9 +112,9 @@ def bagnold_stress(d_r, d_t, g, alpha, beta):
         An upper bound on dσ_r/dε̇_r [Pa s], for the viscous time-step limit.
     """
     diff = d_r - d_t
-    d_e = (2.0 / 3.0) * abs(diff)
+    d_e = equivalent_strain_rate(d_r, d_t)
     d_kk = d_r + 2.0 * d_t
-    d_f = alpha * d_e - beta * d_kk
+    d_f = bagnold_flow_rate(d_r, d_t, d_kk, alpha, beta)
     if d_f <= 0.0:
         return 0.0, 0.0, 0.0, 0.0
     coef = g * d_f
@@ -84,10 +123,7 @@ def bagnold_stress(d_r, d_t, g, alpha, beta):
     sig_r = shear * (2.0 / 3.0) * diff + sig_m
     sig_t = -shear * (1.0 / 3.0) * diff + sig_m
     power = coef * d_f * d_e
-    # Uniaxial compression gives σ_r = -(2/3) g (2α/3+β)² ε̇², whose slope is
-    # (4/3) g (2α/3+β)² |ε̇|; the hoop rates enter with the same bound.
-    k = 2.0 * alpha / 3.0 + beta
-    tangent = (4.0 / 3.0) * g * k * k * (abs(d_r) + 2.0 * abs(d_t))
+    tangent = bagnold_tangent(g, alpha, beta, abs(d_r) + 2.0 * abs(d_t))
     return sig_r, sig_t, power, tangent
 
 
@@ -126,6 +162,11 @@ def consolidation_energy(volume, volume_crit, kappa):
     if volume >= volume_crit:
         return 0.0
     return kappa * (volume * math.log(volume / volume_crit) - volume + volume_crit)
+
+
+def critical_volume_ratio(rho_bar_init, rho_bar_crit):
+    """V_crit/V0 = ρ̄_init/ρ̄_crit: the volume ratio at which Eq. 3.23 starts to act."""
+    return rho_bar_init / rho_bar_crit
 
 
 @njit(cache=True)

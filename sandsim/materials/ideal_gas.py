@@ -40,11 +40,16 @@ def gas_energy_update(energy, pressure_old, q, volume_old, volume_new, mass, gam
     return numerator / (1.0 + 0.5 * (gamma - 1.0) * dv / volume_new)
 
 
+def gas_specific_energy(pressure, density, gamma):
+    """Specific energy of a gas at ``pressure`` and ``density``, E = p / ((γ - 1) ρ) (Eq. 5.1 inverted)."""
+    return pressure / ((gamma - 1.0) * density)
+
+
 def brode_pressure(density, specific_energy, gamma):
     """Initial pressure of a Brode (1955) pressurised sphere, (γ - 1) ρ E [Pa]."""
-    return (gamma - 1.0) * density * specific_energy
+    return gas_pressure(density, specific_energy, gamma)
 
 
 def ambient_sound_speed(density, specific_energy, gamma):
     """Sound speed of a gas at rest, sqrt(γ (γ-1) E) [m s-1]."""
-    return math.sqrt(gamma * (gamma - 1.0) * specific_energy)
+    return math.sqrt(gas_sound_speed_squared(specific_energy, gamma))

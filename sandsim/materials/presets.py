@@ -8,6 +8,7 @@ from dataclasses import asdict, dataclass, replace
 
 from ..input_checks import check_choice, check_positive, check_range
 from .granular import RHO_BAR_MAX
+from .ideal_gas import gas_pressure
 
 CONSOLIDATION_MODELS = ("elastic", "drucker_prager")
 
@@ -98,8 +99,8 @@ class GasParameters:
 
     @property
     def pressure(self):
-        """Gas pressure (γ-1) ρ E without the p_a offset [Pa]."""
-        return (self.gamma - 1.0) * self.density * self.specific_energy
+        """Gas pressure (γ-1) ρ E without the p_a offset [Pa] (Eq. 5.1)."""
+        return gas_pressure(self.density, self.specific_energy, self.gamma)
 
     def replace(self, **changes):
         return replace(self, **changes)
@@ -125,7 +126,10 @@ WET_SAND_SECTION5 = SandParameters(rho_init=0.6, e=0.9, rho_crit=0.6, kappa=10.7
 """§5.2 water-saturated shell: smeared density 2020 kg m-3, κ = 10.7 GPa."""
 
 TNT_SECTION5 = GasParameters(density=1600.0, specific_energy=4.2e6, gamma=1.4, ambient_pressure=0.1e6)
-"""§5.2 detonation products (Brode sphere): ρ = 1600, E = 4.2 MJ/kg, p_a = 0.1 MPa; γ = 1.4 (NOTES)."""
+"""§5.2 detonation products (Brode sphere): ρ = 1600, E = 4.2 MJ/kg, p_a = 0.1 MPa; γ = 1.4.
+
+The paper does not state γ of the products; 1.4 (Brode's sphere, initial pressure
+2.7 GPa) reproduces its §5 numbers, and γ = 3 makes the wet shell spall instead of clump."""
 
 AIR_SECTION5 = GasParameters(density=1.19, specific_energy=210e3, gamma=1.4, ambient_pressure=0.0)
 """§5.3 ambient air at 20 °C: ρ = 1.19, E = 210 kJ/kg, γ = 1.4, p_a = 0."""

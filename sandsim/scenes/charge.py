@@ -31,6 +31,7 @@ A run ends when the farthest gauge has seen the sand's trailing edge pass
 (sand), or when the positive phase is over at every gauge (bare).
 """
 
+import inspect
 import math
 from dataclasses import dataclass
 
@@ -39,12 +40,12 @@ import xarray as xr
 
 from .._version import __version__
 from ..io import provenance_attrs
-from ..materials.granular import grain_temperature_ratio
+from ..input_checks import check_choice, check_int, check_number, check_positive, check_range
+from ..materials.granular import grain_temperature_ratio, relative_density
 from ..materials.presets import AIR_SECTION5, DRY_SAND_SECTION5, TNT_SECTION5, WET_SAND_SECTION5, GasParameters, SandParameters
 from ..solver import kernel as K
-from ..solver.integrate import Recorder, SolverSettings, dissipated_energy, run_problem, stored_energy
-from ..solver.mesh import ArtificialViscosity, Body, build_problem, initial_stable_step
-from ..input_checks import check_choice, check_int, check_number, check_positive, check_range
+from ..solver.integrate import Problem, Recorder, SolverSettings, dissipated_energy, run, stored_energy
+from ..solver.mesh import ArtificialViscosity, Body, build_mesh, initial_stable_step
 
 SHELLS = ("bare", "dry", "wet")
 DEFAULT_STANDOFFS = (0.1, 0.2, 0.3, 0.5, 0.7, 0.9)
@@ -127,7 +128,73 @@ def _sand_for(shell, rho_init, e, overrides):
     return base.replace(**changes)
 
 
-def run_charge(
+def _checked_standoffs(standoffs):
+    standoffs = np.atleast_1d(np.asarray(standoffs, dtype=float))
+    if standoffs.ndim != 1 or standoffs.size == 0:
+        raise ValueError(f"standoffs={standoffs!r} must be a non-empty list of positive numbers")
+    for s in standoffs:
+        check_positive("standoff", float(s))
+    if np.any(np.diff(np.sort(standoffs)) == 0.0):
+        raise ValueError(f"standoffs={standoffs.tolist()!r} must be distinct")
+    return np.sort(standoffs)
+
+
+def _checked_mesh(shell, n_elements_gas, n_elements_sand, n_elements_air):
+    """The element counts (``DEFAULT_MESH[shell]`` where not given), checked."""
+    mesh = DEFAULT_MESH[shell]
+    n_elements_gas = mesh.n_elements_gas if n_elements_gas is None else n_elements_gas
+    n_elements_sand = mesh.n_elements_sand if n_elements_sand is None else n_elements_sand
+    check_int("n_elements_gas", n_elements_gas, 2, 100_000)
+    if shell != "bare" or n_elements_sand:
+        # a sweep passes one sand mesh to every shell: bare checks it and has no sand
+        check_int("n_elements_sand", n_elements_sand, 2, 100_000)
+    if n_elements_air is not None:
+        if shell != "bare":
+            raise ValueError(f"n_elements_air={n_elements_air!r} applies only to shell='bare'")
+        check_int("n_elements_air", n_elements_air, 2, 1_000_000)
+    return n_elements_gas, n_elements_sand
+
+
+def _checked_materials(shell, tnt, air, rho_init, e, sand_overrides):
+    """The products (p_a = 0 for bare) and the shell's sand (None for bare), checked."""
+    if shell == "bare":
+        if sand_overrides or rho_init is not None or e is not None:
+            raise ValueError("rho_init, e and sand parameters do not apply to shell='bare'")
+        tnt = tnt.replace(ambient_pressure=0.0)
+        air.validate(prefix="air.")
+        sand = None
+    else:
+        unknown = set(sand_overrides) - set(SandParameters.__dataclass_fields__)
+        if unknown:
+            raise ValueError(f"unknown charge parameter(s) {sorted(unknown)}")
+        if rho_init is not None:
+            rho_init = check_number("rho_init", rho_init)
+        if e is not None:
+            e = check_number("e", e)
+        sand = _sand_for(shell, rho_init, e, sand_overrides).validate()
+    tnt.validate(prefix="tnt.")
+    return tnt, sand
+
+
+def _charge_bodies(shell, tnt, sand, air, radii, counts, viscosities):
+    """TNT products from the centre, then the sand shell or the air."""
+    r_charge, r_shell, r_outer = radii
+    n_elements_gas, n_elements_sand, n_elements_air = counts
+    gas_viscosity, sand_viscosity = viscosities
+    tnt_nodes = np.linspace(0.0, r_charge, n_elements_gas + 1)
+    bodies = [Body("tnt", tnt, tnt_nodes, 0.0, viscosity=gas_viscosity, density=tnt.density,
+                   specific_energy=tnt.specific_energy, fixed_first_node=True)]
+    if shell == "bare":
+        air_nodes = np.linspace(r_charge, r_outer, n_elements_air + 1)
+        bodies.append(Body("air", air, air_nodes, 0.0, viscosity=gas_viscosity, density=air.density,
+                           specific_energy=air.specific_energy, fixed_last_node=True))
+    else:
+        sand_nodes = np.linspace(r_charge, r_shell, n_elements_sand + 1)
+        bodies.append(Body("sand", sand, sand_nodes, 0.0, viscosity=sand_viscosity, density=sand.smeared_density))
+    return bodies
+
+
+def build_charge(
     shell="wet",
     standoffs=DEFAULT_STANDOFFS,
     *,
@@ -151,7 +218,7 @@ def run_charge(
     stop="scene",
     **sand_overrides,
 ):
-    """Run a §5 charge scene and return an ``xarray.Dataset``.
+    """Set up a §5 charge scene: a configured :class:`~sandsim.solver.integrate.Problem`, nothing run yet.
 
     Parameters
     ----------
@@ -160,7 +227,8 @@ def run_charge(
         outer shell surface, r_g = r_charge + shell_thickness + s
     charge_mass : TNT mass [kg] (0.454)
     tnt : :class:`GasParameters` of the detonation products (ρ = 1600, E = 4.2 MJ/kg)
-    gamma : ratio of specific heats of the products (default 1.4; NOTES)
+    gamma : ratio of specific heats of the products (default 1.4, which
+        reproduces the paper's §5 numbers; the paper does not state it)
     shell_thickness : h [m] (0.12); for ``bare`` it only places the gauges
     rho_init, e : packing ρ̄_init and restitution e of the shell (sweepable)
     n_elements_gas, n_elements_sand : elements in the TNT and the shell
@@ -176,241 +244,271 @@ def run_charge(
         (bare); ``"time"`` runs to ``t_end`` regardless, for studies that
         compare runs at one instant
     sand_overrides : any other :class:`SandParameters` field (kappa, diameter, ...)
+
+    Every input is checked before anything is built (ValueError naming it).
     """
     check_choice("shell", shell, SHELLS)
-    standoffs = np.atleast_1d(np.asarray(standoffs, dtype=float))
-    if standoffs.ndim != 1 or standoffs.size == 0:
-        raise ValueError(f"standoffs={standoffs!r} must be a non-empty list of positive numbers")
-    for s in standoffs:
-        check_positive("standoff", float(s))
-    if np.any(np.diff(np.sort(standoffs)) == 0.0):
-        raise ValueError(f"standoffs={standoffs.tolist()!r} must be distinct")
+    standoffs = _checked_standoffs(standoffs)
     check_positive("charge_mass", charge_mass)
     if not isinstance(tnt, GasParameters):
         raise ValueError(f"tnt={tnt!r} must be GasParameters")
     if gamma is not None:
         tnt = tnt.replace(gamma=check_range("gamma", gamma, 1.0, 5.0))
     check_range("shell_thickness", shell_thickness, 0.0, 10.0, low_open=(shell != "bare"))
-    mesh = DEFAULT_MESH[shell]
-    n_elements_gas = mesh.n_elements_gas if n_elements_gas is None else n_elements_gas
-    n_elements_sand = mesh.n_elements_sand if n_elements_sand is None else n_elements_sand
-    check_int("n_elements_gas", n_elements_gas, 2, 100_000)
-    if shell != "bare" or n_elements_sand:
-        # a sweep passes one sand mesh to every shell: bare checks it and has no sand
-        check_int("n_elements_sand", n_elements_sand, 2, 100_000)
-    if n_elements_air is not None:
-        if shell != "bare":
-            raise ValueError(f"n_elements_air={n_elements_air!r} applies only to shell='bare'")
-        check_int("n_elements_air", n_elements_air, 2, 1_000_000)
+    n_elements_gas, n_elements_sand = _checked_mesh(shell, n_elements_gas, n_elements_sand, n_elements_air)
     check_positive("t_bin", t_bin)
     check_positive("t_end", t_end)
     check_choice("stop", stop, ("scene", "time"))
     check_int("n_snapshots", n_snapshots, 0, 10_000)
-    standoffs = np.sort(standoffs)
     r_charge = charge_radius(charge_mass, tnt.density)
-    r_shell = r_charge + shell_thickness
-    gauge_r = r_shell + standoffs
-    r_outer = air_outer_radius(gauge_r[-1])
+    gauge_r = r_charge + shell_thickness + standoffs
+    default = DEFAULT_MESH[shell]
     if shell == "bare":
-        n_air_default = air_element_count(mesh.air_spacing, standoffs, charge_mass, tnt.density, shell_thickness)
+        n_air_default = air_element_count(default.air_spacing, standoffs, charge_mass, tnt.density, shell_thickness)
         n_elements_air = n_air_default if n_elements_air is None else n_elements_air
-        refinement = max(n_elements_gas / mesh.n_elements_gas, n_elements_air / n_air_default)
+        refinement = max(n_elements_gas / default.n_elements_gas, n_elements_air / n_air_default)
     else:
-        refinement = max(n_elements_gas / mesh.n_elements_gas, n_elements_sand / mesh.n_elements_sand)
-    settings = settings or SolverSettings(merge_dt=mesh.merge_dt / refinement)
+        refinement = max(n_elements_gas / default.n_elements_gas, n_elements_sand / default.n_elements_sand)
+        n_elements_air = 0
+    settings = settings or SolverSettings(merge_dt=default.merge_dt / refinement)
     if cfl is not None:
         settings = settings.replace(cfl=cfl)
     settings.validate()
-    if shell == "bare":
-        if sand_overrides or rho_init is not None or e is not None:
-            raise ValueError("rho_init, e and sand parameters do not apply to shell='bare'")
-        tnt = tnt.replace(ambient_pressure=0.0)
-        air.validate(prefix="air.")
-        sand = None
-    else:
-        unknown = set(sand_overrides) - set(SandParameters.__dataclass_fields__)
-        if unknown:
-            raise ValueError(f"unknown charge parameter(s) {sorted(unknown)}")
-        if rho_init is not None:
-            rho_init = check_number("rho_init", rho_init)
-        if e is not None:
-            e = check_number("e", e)
-        sand = _sand_for(shell, rho_init, e, sand_overrides).validate()
-    tnt.validate(prefix="tnt.")
+    tnt, sand = _checked_materials(shell, tnt, air, rho_init, e, sand_overrides)
 
-    tnt_nodes = np.linspace(0.0, r_charge, n_elements_gas + 1)
-    bodies = [Body("tnt", tnt, tnt_nodes, 0.0, viscosity=gas_viscosity, density=tnt.density,
-                   specific_energy=tnt.specific_energy, fixed_first_node=True)]
-    if shell == "bare":
-        air_nodes = np.linspace(r_charge, r_outer, n_elements_air + 1)
-        bodies.append(Body("air", air, air_nodes, 0.0, viscosity=gas_viscosity, density=air.density,
-                           specific_energy=air.specific_energy, fixed_last_node=True))
-        p_gauge_ambient = air.pressure
-        stop_mode = K.STOP_POSITIVE_PHASE
-    else:
-        sand_nodes = np.linspace(r_charge, r_shell, n_elements_sand + 1)
-        bodies.append(Body("sand", sand, sand_nodes, 0.0, viscosity=sand_viscosity, density=sand.smeared_density))
-        p_gauge_ambient = 0.0
-        stop_mode = K.STOP_TRAILING_EDGE
-        n_elements_air = 0
-    problem = build_problem(bodies, spherical=True)
-    a = problem.arrays
-    n_el = problem.n_elements
-    n_bins = int(math.ceil(5e-3 / t_bin))
-    snap_every = max(1, int(round(4e-3 / t_bin / max(n_snapshots, 1)))) if n_snapshots else 0
-    recorder = Recorder(t_bin=t_bin, n_bins=n_bins, gauge_r=gauge_r.copy(),
+    radii = (r_charge, r_charge + shell_thickness, air_outer_radius(gauge_r[-1]))
+    mesh = build_mesh(_charge_bodies(shell, tnt, sand, air, radii, (n_elements_gas, n_elements_sand, n_elements_air),
+                                     (gas_viscosity, sand_viscosity)), spherical=True)
+    recorder = Recorder(t_bin=t_bin, n_bins=int(math.ceil(5e-3 / t_bin)), gauge_r=gauge_r.copy(),
                         gauge_body=np.full(gauge_r.size, -1 if shell == "bare" else 1, dtype=np.int64),
-                        snap_every=snap_every,
-                        n_snap=4 * n_snapshots, p_gauge_ambient=p_gauge_ambient)
-    energy0 = _total_energy(problem)
-    vol_gas0 = float(np.sum(a["el_vol"][a["body_first_el"][0]:a["body_last_el"][0] + 1]))
-    dt_first = 0.5 * initial_stable_step(problem)
-    # the outer body (sand or air) in the original numbering: snapshots stay on it
-    orig_out = slice(int(a["body_first_el"][1]), int(a["body_last_el"][1]) + 1)
-    orig_nodes = a["x"][a["el_left"][orig_out.start]: a["el_left"][orig_out.stop - 1] + 2]
-    r0_out = 0.5 * (orig_nodes[:-1] + orig_nodes[1:])
+                        snap_every=max(1, int(round(4e-3 / t_bin / max(n_snapshots, 1)))) if n_snapshots else 0,
+                        n_snap=4 * n_snapshots, p_gauge_ambient=air.pressure if shell == "bare" else 0.0)
     if stop == "time":
         stop_mode = K.STOP_TIME
-    stats = run_problem(problem, settings, recorder, stop_mode, t_end=t_end, dt_first=dt_first, dt_max=t_bin)
-
-    n_used = int(math.ceil(stats["time"] / t_bin))
-    time = (np.arange(n_used) + 0.5) * t_bin
-    gb = recorder.gauge_bins[:, :n_used]
-    p_s = gb[0::3] / t_bin
-    p_d = gb[1::3] / t_bin
-    gs = recorder.gauge_state
-    fronts = recorder.front_bins[:, :n_used].copy()
-    # the fronts are sampled at the end of each completed bin; the run ends
-    # inside the last one, so that bin takes the final state
-    x_end = a["x"]
-    left = a["el_left"]
-    fronts[K.FRONT_GAS, -1] = x_end[left[a["body_last_el"][0]] + 1]
-    fronts[K.FRONT_TRAILING, -1] = x_end[left[a["body_first_el"][1]]]
-    fronts[K.FRONT_LEADING, -1] = x_end[left[a["body_last_el"][1]] + 1]
-    if shell == "bare":
-        air_elements = slice(a["body_first_el"][1], a["body_last_el"][1] + 1)
-        k_peak = a["body_first_el"][1] + int(np.argmax(a["el_pgas"][air_elements]))
-        fronts[K.FRONT_SHOCK, -1] = 0.5 * (x_end[left[k_peak]] + x_end[left[k_peak] + 1])
-
-    sl_gas = slice(a["body_first_el"][0], a["body_last_el"][0] + 1)
-    sl_out = slice(a["body_first_el"][1], a["body_last_el"][1] + 1)
-    nodes_out = slice(a["el_left"][a["body_first_el"][1]], a["el_left"][a["body_last_el"][1]] + 2)
-    energy1 = _total_energy(problem, stats["energy"])
-    vol_gas1 = float(np.sum(a["el_vol"][sl_gas]))
-    work_ambient = tnt.ambient_pressure * (vol_gas1 - vol_gas0)
-    energy_error = (energy1 + work_ambient - energy0) / energy0
-
-    def per_standoff(values, units, long_name):
-        return xr.DataArray(np.asarray(values, dtype=float), dims="standoff", attrs=dict(units=units, long_name=long_name))
-
-    def trace(values, units, long_name):
-        return xr.DataArray(values, dims=("standoff", "time"), attrs=dict(units=units, long_name=long_name))
-
-    def series(values, units, long_name):
-        return xr.DataArray(values, dims="time", attrs=dict(units=units, long_name=long_name))
-
-    def scalar(value, units, long_name):
-        return xr.DataArray(float(value), attrs=dict(units=units, long_name=long_name))
-
-    data = dict(
-        p_s=trace(p_s, "Pa", "static pressure -sigma_kk/3 at the gauge (Eq. 5.3), averaged over the output interval"
-                  + ("; overpressure above ambient" if shell == "bare" else "")),
-        p_d=trace(p_d, "Pa", "stagnation pressure p_s + rho_c v^2 at the gauge (Eq. 5.4, mixture density), averaged over the output interval"),
-        p_s_peak=per_standoff(p_s.max(axis=1), "Pa", "peak static pressure at the gauge"),
-        p_d_peak=per_standoff(p_d.max(axis=1), "Pa", "peak stagnation pressure at the gauge"),
-        r_gas=series(fronts[K.FRONT_GAS], "m", "outer radius of the detonation products"),
-        energy_balance_error=scalar(energy_error, "1", "(total energy + work against p_a - initial energy) / initial energy"),
-        energy_initial=scalar(energy0, "J sr-1", "initial total energy per steradian"),
-    )
-    t_arr = gs[K.G_T_ARRIVAL].copy()
-    t_dep = gs[K.G_T_DEPARTURE].copy()
-    t_arr[t_arr < 0] = np.nan
-    t_dep[t_dep < 0] = np.nan
-    impulse = gs[K.G_IMPULSE].copy()
-    if shell == "bare":
-        t_so, i_so, i_s = _positive_phase(time, p_s, p_d, t_bin)
-        data.update(
-            r_shock=series(fronts[K.FRONT_SHOCK], "m", "radius of the air shock (peak air pressure)"),
-            p_so_peak=per_standoff(p_s.max(axis=1), "Pa", "peak side-on overpressure above ambient"),
-            i_so=per_standoff(i_so, "Pa s", "side-on positive-phase impulse"),
-            t_so_arrival=per_standoff(t_so, "s", "shock arrival time (overpressure first reaches half its peak)"),
-            I_s=per_standoff(i_s, "Pa s", "stagnation impulse over the positive phase (Eq. 5.7, overpressure)"),
-            t_arrival=per_standoff(t_so, "s", "arrival time of the air shock"),
-            t_departure=per_standoff(t_dep, "s", "end of the positive phase"),
-            p_avg=per_standoff(i_s / (t_dep - t_so), "Pa", "average stagnation overpressure over the positive phase"),
-        )
     else:
-        sand_momentum = float(np.sum(a["node_mass"][nodes_out] * a["v"][nodes_out]))
-        rho_bar = np.minimum(sand.rho_init * a["el_vol0"][sl_out] / a["el_vol"][sl_out], sand.rho_crit)
-        data.update(
-            r_trailing=series(fronts[K.FRONT_TRAILING], "m", "inner (trailing) radius of the sand"),
-            r_leading=series(fronts[K.FRONT_LEADING], "m", "outer (leading) radius of the sand"),
-            I_s=per_standoff(impulse, "Pa s", "sand impulse, integral of p_d from arrival to departure (Eq. 5.5)"),
-            p_avg=per_standoff(impulse / (t_dep - t_arr), "Pa", "average pressure I_s/(t_e - t_a) (Eq. 5.6)"),
-            t_arrival=per_standoff(t_arr, "s", "arrival time of the sand's leading edge at the gauge"),
-            t_departure=per_standoff(t_dep, "s", "departure time of the sand's trailing edge from the gauge"),
-            sand_momentum=scalar(sand_momentum, "kg m s-1 sr-1", "radial momentum of the sand per steradian at the end"),
-            mass_flux_ratio=per_standoff(gb[2::3].sum(axis=1) * gauge_r**2 / float(np.sum(a["el_mass"][sl_out])), "1",
-                                         "mass that crossed the gauge (integral of rho v dt r_g^2) over the sand mass"),
-            momentum_ratio=per_standoff(impulse * gauge_r**2 / sand_momentum, "1",
-                                        "I_s r_g^2 over the sand's radial momentum per steradian"),
-            sand_mass=scalar(float(np.sum(a["el_mass"][sl_out])), "kg sr-1", "sand mass per steradian"),
-            rel_density_final_min=scalar(rho_bar.min(), "1", "smallest relative density in the shell at the end"),
-            rel_density_final_max=scalar(rho_bar.max(), "1", "largest relative density in the shell at the end"),
-            eta_A5=scalar(grain_temperature_ratio(sand.diameter, abs(sand_momentum / np.sum(a["el_mass"][sl_out])) / shell_thickness,
-                                                  sand.rho_init, sand.e, abs(sand_momentum / np.sum(a["el_mass"][sl_out]))),
-                          "1", "grain-temperature validity ratio eta, Eq. A.5 (sqrt(T0) = mean sand speed, rate = speed/h)"),
-        )
-    # profiles of the outer body (sand or air) on its undeformed radius
+        stop_mode = K.STOP_POSITIVE_PHASE if shell == "bare" else K.STOP_TRAILING_EDGE
+    # the outer body (sand or air) in the original numbering: snapshots stay on it
+    orig_nodes = mesh.nodes.x[mesh.body_nodes(1)]
+    scene = dict(
+        shell=shell, standoffs=standoffs, gauge_r=gauge_r, charge_mass=charge_mass, tnt=tnt, sand=sand, air=air,
+        shell_thickness=shell_thickness, r_charge=r_charge, n_elements_gas=n_elements_gas,
+        n_elements_sand=n_elements_sand, n_elements_air=n_elements_air, gas_viscosity=gas_viscosity,
+        sand_viscosity=sand_viscosity, t_bin=t_bin, n_el=mesh.n_elements, orig_out=mesh.body_elements(1),
+        r0_out=0.5 * (orig_nodes[:-1] + orig_nodes[1:]), energy0=_total_energy(mesh),
+        vol_gas0=float(np.sum(mesh.elements.vol[mesh.body_elements(0)])),
+    )
+    return Problem(mesh, settings, recorder, stop_mode, t_end=t_end, dt_first=0.5 * initial_stable_step(mesh),
+                   dt_max=t_bin, scene=scene)
+
+
+def _final_fronts(problem, n_used):
+    """The fronts per output interval; the run ends inside the last one, so that bin takes the final state."""
+    mesh = problem.mesh
+    fronts = problem.recorder.front_bins[:, :n_used].copy()
+    x_end = mesh.nodes.x
+    left = mesh.elements.left
+    bodies = mesh.bodies
+    fronts[K.FRONT_GAS, -1] = x_end[left[bodies.last_el[0]] + 1]
+    fronts[K.FRONT_TRAILING, -1] = x_end[left[bodies.first_el[1]]]
+    fronts[K.FRONT_LEADING, -1] = x_end[left[bodies.last_el[1]] + 1]
+    if problem.scene["shell"] == "bare":
+        k_peak = bodies.first_el[1] + int(np.argmax(mesh.elements.p_gas[mesh.body_elements(1)]))
+        fronts[K.FRONT_SHOCK, -1] = 0.5 * (x_end[left[k_peak]] + x_end[left[k_peak] + 1])
+    return fronts
+
+
+def _per_standoff(values, units, long_name):
+    return xr.DataArray(np.asarray(values, dtype=float), dims="standoff", attrs=dict(units=units, long_name=long_name))
+
+
+def _trace(values, units, long_name):
+    return xr.DataArray(values, dims=("standoff", "time"), attrs=dict(units=units, long_name=long_name))
+
+
+def _series(values, units, long_name):
+    return xr.DataArray(values, dims="time", attrs=dict(units=units, long_name=long_name))
+
+
+def _scalar(value, units, long_name):
+    return xr.DataArray(float(value), attrs=dict(units=units, long_name=long_name))
+
+
+def _charge_energy_error(problem, stats):
+    """(total energy + work against p_a - initial energy) / initial energy."""
+    mesh, scene = problem.mesh, problem.scene
+    energy1 = _total_energy(mesh, stats["energy"])
+    vol_gas1 = float(np.sum(mesh.elements.vol[mesh.body_elements(0)]))
+    work_ambient = scene["tnt"].ambient_pressure * (vol_gas1 - scene["vol_gas0"])
+    return (energy1 + work_ambient - scene["energy0"]) / scene["energy0"]
+
+
+def _bare_variables(problem, time, p_s, p_d, fronts, t_dep):
+    t_so, i_so, i_s = _positive_phase(time, p_s, p_d, problem.scene["t_bin"])
+    return dict(
+        r_shock=_series(fronts[K.FRONT_SHOCK], "m", "radius of the air shock (peak air pressure)"),
+        p_so_peak=_per_standoff(p_s.max(axis=1), "Pa", "peak side-on overpressure above ambient"),
+        i_so=_per_standoff(i_so, "Pa s", "side-on positive-phase impulse"),
+        t_so_arrival=_per_standoff(t_so, "s", "shock arrival time (overpressure first reaches half its peak)"),
+        I_s=_per_standoff(i_s, "Pa s", "stagnation impulse over the positive phase (Eq. 5.7, overpressure)"),
+        t_arrival=_per_standoff(t_so, "s", "arrival time of the air shock"),
+        t_departure=_per_standoff(t_dep, "s", "end of the positive phase"),
+        p_avg=_per_standoff(i_s / (t_dep - t_so), "Pa", "average stagnation overpressure over the positive phase"),
+    )
+
+
+def _sand_variables(problem, fronts, mass_bins, t_arr, t_dep, impulse):
+    mesh, scene = problem.mesh, problem.scene
+    sand, gauge_r = scene["sand"], scene["gauge_r"]
+    sl_out = mesh.body_elements(1)
+    nodes_out = mesh.body_nodes(1)
+    el = mesh.elements
+    sand_momentum = float(np.sum(mesh.nodes.mass[nodes_out] * mesh.nodes.v[nodes_out]))
+    sand_mass = float(np.sum(el.mass[sl_out]))
+    rho_bar = np.array([relative_density(v, v0, sand.rho_init, sand.rho_crit) for v, v0 in zip(el.vol[sl_out],
+                                                                                                el.vol0[sl_out])])
+    mean_speed = abs(sand_momentum / np.sum(el.mass[sl_out]))
+    return dict(
+        r_trailing=_series(fronts[K.FRONT_TRAILING], "m", "inner (trailing) radius of the sand"),
+        r_leading=_series(fronts[K.FRONT_LEADING], "m", "outer (leading) radius of the sand"),
+        I_s=_per_standoff(impulse, "Pa s", "sand impulse, integral of p_d from arrival to departure (Eq. 5.5)"),
+        p_avg=_per_standoff(impulse / (t_dep - t_arr), "Pa", "average pressure I_s/(t_e - t_a) (Eq. 5.6)"),
+        t_arrival=_per_standoff(t_arr, "s", "arrival time of the sand's leading edge at the gauge"),
+        t_departure=_per_standoff(t_dep, "s", "departure time of the sand's trailing edge from the gauge"),
+        sand_momentum=_scalar(sand_momentum, "kg m s-1 sr-1", "radial momentum of the sand per steradian at the end"),
+        mass_flux_ratio=_per_standoff(mass_bins.sum(axis=1) * gauge_r**2 / sand_mass, "1",
+                                      "mass that crossed the gauge (integral of rho v dt r_g^2) over the sand mass"),
+        momentum_ratio=_per_standoff(impulse * gauge_r**2 / sand_momentum, "1",
+                                     "I_s r_g^2 over the sand's radial momentum per steradian"),
+        sand_mass=_scalar(sand_mass, "kg sr-1", "sand mass per steradian"),
+        rel_density_final_min=_scalar(rho_bar.min(), "1", "smallest relative density in the shell at the end"),
+        rel_density_final_max=_scalar(rho_bar.max(), "1", "largest relative density in the shell at the end"),
+        eta_A5=_scalar(grain_temperature_ratio(sand.diameter, mean_speed / scene["shell_thickness"], sand.rho_init,
+                                               sand.e, mean_speed),
+                       "1", "grain-temperature validity ratio eta, Eq. A.5 (sqrt(T0) = mean sand speed, rate = speed/h)"),
+    )
+
+
+def _profile_variables(problem):
+    """Profiles of the outer body (sand or air) on its undeformed radius."""
+    recorder, scene = problem.recorder, problem.scene
+    bare = scene["shell"] == "bare"
     n_snap = int(recorder.snap_count[0])
-    data.update(
+    orig_out = scene["orig_out"]
+    return dict(
         rel_density=xr.DataArray(recorder.snap_rho[:n_snap, orig_out], dims=("snapshot", "R"), attrs=dict(
-            units="1" if shell != "bare" else "kg m-3",
-            long_name="relative density of the sand (Eq. 3.24)" if shell != "bare" else "air density")),
+            units="kg m-3" if bare else "1",
+            long_name="air density" if bare else "relative density of the sand (Eq. 3.24)")),
         radius=xr.DataArray(recorder.snap_x[:n_snap, orig_out], dims=("snapshot", "R"), attrs=dict(
             units="m", long_name="current radius of the element centre")),
         velocity=xr.DataArray(recorder.snap_v[:n_snap, orig_out], dims=("snapshot", "R"), attrs=dict(
             units="m s-1", long_name="radial velocity of the element centre")),
     )
-    ds = xr.Dataset(
-        data_vars=data,
-        coords=dict(
-            time=xr.DataArray(time, dims="time", attrs=dict(units="s", long_name="time since detonation (output interval centre)")),
-            standoff=xr.DataArray(standoffs, dims="standoff", attrs=dict(units="m", long_name="stand-off from the undeformed outer shell surface")),
-            gauge_radius=xr.DataArray(gauge_r, dims="standoff", attrs=dict(units="m", long_name="gauge radius from the charge centre")),
-            snapshot_time=xr.DataArray(recorder.snap_t[:n_snap], dims="snapshot", attrs=dict(units="s", long_name="snapshot time")),
-            R=xr.DataArray(r0_out, dims="R", attrs=dict(units="m", long_name="undeformed radius of the element centre")),
-        ),
+
+
+def _charge_variables(problem, stats, time, n_used):
+    scene, recorder = problem.scene, problem.recorder
+    bare = scene["shell"] == "bare"
+    gauge_bins = recorder.gauge_bins[:, :n_used]
+    p_s = gauge_bins[0::3] / scene["t_bin"]
+    p_d = gauge_bins[1::3] / scene["t_bin"]
+    fronts = _final_fronts(problem, n_used)
+    data = dict(
+        p_s=_trace(p_s, "Pa", "static pressure -sigma_kk/3 at the gauge (Eq. 5.3), averaged over the output interval"
+                   + ("; overpressure above ambient" if bare else "")),
+        p_d=_trace(p_d, "Pa", "stagnation pressure p_s + rho_c v^2 at the gauge (Eq. 5.4, mixture density), averaged over the output interval"),
+        p_s_peak=_per_standoff(p_s.max(axis=1), "Pa", "peak static pressure at the gauge"),
+        p_d_peak=_per_standoff(p_d.max(axis=1), "Pa", "peak stagnation pressure at the gauge"),
+        r_gas=_series(fronts[K.FRONT_GAS], "m", "outer radius of the detonation products"),
+        energy_balance_error=_scalar(_charge_energy_error(problem, stats), "1",
+                                     "(total energy + work against p_a - initial energy) / initial energy"),
+        energy_initial=_scalar(scene["energy0"], "J sr-1", "initial total energy per steradian"),
     )
-    ds.attrs.update(provenance_attrs(f"sandsim {shell} charge: 0.454 kg TNT sphere (Deshpande et al. 2009, section 5)"))
-    ds.attrs.update(
-        scene="charge", shell=shell, gamma=tnt.gamma, charge_mass=float(charge_mass), charge_radius=r_charge,
-        charge_density=tnt.density, charge_specific_energy=tnt.specific_energy, ambient_pressure=tnt.ambient_pressure,
-        shell_thickness=float(shell_thickness), n_elements_gas=int(n_elements_gas),
-        n_elements_sand=int(n_elements_sand if shell != "bare" else 0), n_elements_air=int(n_elements_air),
-        n_elements=int(n_el), cfl=settings.cfl, dt_growth=settings.dt_growth, volume_limit=settings.volume_limit,
+    gauge_state = recorder.gauge_state
+    t_arr = gauge_state[K.G_T_ARRIVAL].copy()
+    t_dep = gauge_state[K.G_T_DEPARTURE].copy()
+    t_arr[t_arr < 0] = np.nan
+    t_dep[t_dep < 0] = np.nan
+    if bare:
+        data.update(_bare_variables(problem, time, p_s, p_d, fronts, t_dep))
+    else:
+        data.update(_sand_variables(problem, fronts, gauge_bins[2::3], t_arr, t_dep, gauge_state[K.G_IMPULSE].copy()))
+    data.update(_profile_variables(problem))
+    return data
+
+
+def _charge_attrs(problem, stats):
+    scene, settings = problem.scene, problem.settings
+    shell, tnt, sand, air = scene["shell"], scene["tnt"], scene["sand"], scene["air"]
+    gas_viscosity, sand_viscosity = scene["gas_viscosity"], scene["sand_viscosity"]
+    attrs = dict(
+        scene="charge", shell=shell, gamma=tnt.gamma, charge_mass=float(scene["charge_mass"]),
+        charge_radius=scene["r_charge"], charge_density=tnt.density, charge_specific_energy=tnt.specific_energy,
+        ambient_pressure=tnt.ambient_pressure, shell_thickness=float(scene["shell_thickness"]),
+        n_elements_gas=int(scene["n_elements_gas"]),
+        n_elements_sand=int(scene["n_elements_sand"] if shell != "bare" else 0),
+        n_elements_air=int(scene["n_elements_air"]), n_elements=int(scene["n_el"]), cfl=settings.cfl,
+        dt_growth=settings.dt_growth, volume_limit=settings.volume_limit,
         viscosity_gas_linear=gas_viscosity.linear, viscosity_gas_quadratic=gas_viscosity.quadratic,
         viscosity_sand_linear=sand_viscosity.linear, viscosity_sand_quadratic=sand_viscosity.quadratic,
-        t_bin=t_bin, t_end=stats["time"], n_steps=stats["n_steps"], wall_time_s=stats["wall_time_s"], compile_time_s=stats["compile_time_s"],
-        n_merges=stats["n_merges"], merge_dt=settings.merge_dt, n_elements_final=stats["n_elements_final"],
-        sandsim_version=__version__,
+        t_bin=scene["t_bin"], t_end=stats["time"], n_steps=stats["n_steps"], wall_time_s=stats["wall_time_s"],
+        compile_time_s=stats["compile_time_s"], n_merges=stats["n_merges"], merge_dt=settings.merge_dt,
+        n_elements_final=stats["n_elements_final"], sandsim_version=__version__,
     )
     if sand is not None:
-        ds.attrs.update({f"sand_{k}": v for k, v in sand.as_dict().items()})
-        ds.attrs.update(rho_init=sand.rho_init, e=sand.e, kappa=sand.kappa)
+        attrs.update({f"sand_{k}": v for k, v in sand.as_dict().items()})
+        attrs.update(rho_init=sand.rho_init, e=sand.e, kappa=sand.kappa)
     else:
-        ds.attrs.update(air_density=air.density, air_specific_energy=air.specific_energy, air_gamma=air.gamma)
+        attrs.update(air_density=air.density, air_specific_energy=air.specific_energy, air_gamma=air.gamma)
+    return attrs
+
+
+def assemble_charge(problem, stats):
+    """The ``xarray.Dataset`` of a charge run from its problem (after :func:`run`) and the run statistics.
+
+    Gauge traces p_s, p_d (standoff, time) and their peaks; fronts; I_s,
+    p_avg, arrival and departure per stand-off (bare: also the side-on
+    positive phase); conservation diagnostics; profiles of the outer body.
+    """
+    scene = problem.scene
+    t_bin = scene["t_bin"]
+    n_used = int(math.ceil(stats["time"] / t_bin))
+    time = (np.arange(n_used) + 0.5) * t_bin
+    n_snap = int(problem.recorder.snap_count[0])
+    ds = xr.Dataset(
+        data_vars=_charge_variables(problem, stats, time, n_used),
+        coords=dict(
+            time=xr.DataArray(time, dims="time", attrs=dict(units="s", long_name="time since detonation (output interval centre)")),
+            standoff=xr.DataArray(scene["standoffs"], dims="standoff", attrs=dict(units="m", long_name="stand-off from the undeformed outer shell surface")),
+            gauge_radius=xr.DataArray(scene["gauge_r"], dims="standoff", attrs=dict(units="m", long_name="gauge radius from the charge centre")),
+            snapshot_time=xr.DataArray(problem.recorder.snap_t[:n_snap], dims="snapshot", attrs=dict(units="s", long_name="snapshot time")),
+            R=xr.DataArray(scene["r0_out"], dims="R", attrs=dict(units="m", long_name="undeformed radius of the element centre")),
+        ),
+    )
+    ds.attrs.update(provenance_attrs(f"sandsim {scene['shell']} charge: 0.454 kg TNT sphere (Deshpande et al. 2009, section 5)"))
+    ds.attrs.update(_charge_attrs(problem, stats))
     return ds
 
 
-def _total_energy(problem, ledger=None):
+def run_charge(*args, **kwargs):
+    """Run a §5 charge scene and return an ``xarray.Dataset``: ``assemble_charge(problem, run(problem))``.
+
+    Takes the arguments of :func:`build_charge` (``problem = build_charge(...)``);
+    the dataset is described in :func:`assemble_charge`.
+    """
+    problem = build_charge(*args, **kwargs)
+    return assemble_charge(problem, run(problem))
+
+
+run_charge.__signature__ = inspect.signature(build_charge)
+
+
+def _total_energy(mesh, ledger=None):
     """Kinetic + gas internal + stored elastic (+ dissipated, if a ledger is given) [J sr-1]."""
-    a = problem.arrays
-    total = 0.5 * float(np.sum(a["node_mass"] * a["v"] ** 2)) + stored_energy(problem)
-    for b, body in enumerate(problem.bodies):
+    total = 0.5 * float(np.sum(mesh.nodes.mass * mesh.nodes.v ** 2)) + stored_energy(mesh)
+    for b, body in enumerate(mesh.descriptions):
         if isinstance(body.material, GasParameters):
-            sl = slice(a["body_first_el"][b], a["body_last_el"][b] + 1)
-            total += float(np.sum(a["el_mass"][sl] * a["el_energy"][sl]))
+            sl = mesh.body_elements(b)
+            total += float(np.sum(mesh.elements.mass[sl] * mesh.elements.energy[sl]))
     if ledger is not None:
         total += dissipated_energy(ledger)
     return total

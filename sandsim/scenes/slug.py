@@ -21,6 +21,7 @@ over half the time until the second node is stopped.  ∫ p_target dt equals
 the total wall impulse exactly.
 """
 
+import inspect
 import math
 
 import numpy as np
@@ -28,13 +29,19 @@ import xarray as xr
 
 from .._version import __version__
 from ..io import provenance_attrs
-from ..materials.granular import grain_temperature_ratio
+from ..materials.granular import (
+    bagnold_g,
+    bagnold_prefactor,
+    bagnold_stress,
+    grain_temperature_ratio,
+    linear_concentration,
+)
 from ..materials.presets import SAND_SECTION4, SandParameters
 from ..reference import appendix_c
+from ..input_checks import check_choice, check_int, check_number, check_positive, check_range
 from ..solver import kernel as K
-from ..solver.integrate import Recorder, SolverSettings, dissipated_energy, run_problem, stored_energy
-from ..solver.mesh import NO_VISCOSITY, ArtificialViscosity, Body, build_problem
-from ..input_checks import check_choice, check_int, check_positive, check_range
+from ..solver.integrate import Problem, Recorder, SolverSettings, dissipated_energy, no_gauges, run, stored_energy
+from ..solver.mesh import NO_VISCOSITY, ArtificialViscosity, Body, build_mesh
 
 DEFAULT_MASS_PER_AREA = 8.0
 PAPER_N_ELEMENTS = 120
@@ -42,7 +49,7 @@ PAPER_N_ELEMENTS = 120
 DEFAULT_N_ELEMENTS = 240
 DEFAULT_CFL = 0.25
 """Library defaults chosen by the work-precision study: the cheapest settings with
-every quantity of interest within 1 % of the Richardson estimate (issue 5).
+every quantity of interest within 1 % of the Richardson estimate.
 p_peak, the bin-averaged impact transient, decides: -29 % at 120 elements and
 CFL 0.5, -1.9 % at 240 and CFL 0.5, -0.2 % at 240 and CFL 0.25 (loose slug,
 rho_init 0.1, e 0.9, v0 500 m/s); 0.3 % for the dense slug."""
@@ -65,7 +72,7 @@ def _pulse_scales(sand, mass_per_area, v0):
     """Two time scales of the pulse: Eq. C.4 (loose sand) and an elastic round trip 2L/c."""
     length = mass_per_area / sand.smeared_density
     c_elastic = math.sqrt(sand.kappa / (sand.rho_crit * sand.rho_solid + (1 - sand.rho_crit) * sand.pore_fluid_density))
-    t_c4 = mass_per_area * (1.0 - sand.rho_init / sand.rho_crit) / (v0 * sand.smeared_density)
+    t_c4 = mass_per_area * appendix_c.densification_strain(sand.rho_init, sand.rho_crit) / (v0 * sand.smeared_density)
     return t_c4, 2.0 * length / c_elastic
 
 
@@ -75,13 +82,11 @@ def _impact_step(sand, density, dx, v0):
     Bounded by the Bagnold viscous limit at that rate (λ at ρ̄_init), the
     elastic wave limit and a tenth of the element closing time.
     """
-    from ..materials.granular import bagnold_prefactor, bagnold_stress, linear_concentration
-
-    g = linear_concentration(sand.rho_init) ** 2 * bagnold_prefactor(sand.e, sand.rho_solid, sand.diameter)
+    g = bagnold_g(linear_concentration(sand.rho_init), bagnold_prefactor(sand.e, sand.rho_solid, sand.diameter))
     tangent = bagnold_stress(-v0 / dx, 0.0, g, sand.alpha, sand.beta)[3]
     a = tangent / (density * dx)
     c = math.sqrt(sand.kappa / density)
-    return min(0.1 * dx / v0, dx / (a + math.sqrt(a * a + c * c)))
+    return min(0.1 * dx / v0, K.stable_step(dx, a, c * c))
 
 
 def _plateau_and_pulse(time, pressure, t_bin, t_contact0, t_contact1):
@@ -147,7 +152,31 @@ def validate_slug_inputs(sand, v0, mass_per_area, n_elements, settings, t_bin):
         check_positive("t_bin", t_bin)
 
 
-def run_slug(
+def _validated_slug_inputs(rho_init, e, v0, sand, settings, cfl, sand_overrides):
+    """The checked sand, impact speed and solver settings (ValueError naming the first bad input)."""
+    if not isinstance(sand, SandParameters):
+        raise ValueError(f"sand={sand!r} must be a SandParameters preset")
+    unknown = set(sand_overrides) - set(SandParameters.__dataclass_fields__)
+    if unknown:
+        raise ValueError(f"unknown slug parameter(s) {sorted(unknown)}; valid: {sorted(SandParameters.__dataclass_fields__)}")
+    rho_init = check_number("rho_init", rho_init)
+    e = check_number("e", e)
+    v0 = check_number("v0", v0)
+    sand = sand.replace(rho_init=rho_init, e=e, **sand_overrides)
+    settings = settings or SolverSettings(cfl=DEFAULT_CFL)
+    if cfl is not None:
+        settings = settings.replace(cfl=cfl)
+    return sand, v0, settings
+
+
+def check_viscosity(viscosity):
+    if not isinstance(viscosity, ArtificialViscosity):
+        raise ValueError(f"viscosity={viscosity!r} must be an ArtificialViscosity")
+    check_range("viscosity.linear", viscosity.linear, 0.0, 10.0, low_open=False)
+    check_range("viscosity.quadratic", viscosity.quadratic, 0.0, 100.0, low_open=False)
+
+
+def build_slug(
     rho_init=0.1,
     e=0.9,
     v0=500.0,
@@ -164,7 +193,7 @@ def run_slug(
     t_end=None,
     **sand_overrides,
 ):
-    """Run the §4 slug impact and return an ``xarray.Dataset``.
+    """Set up the §4 slug impact: a configured :class:`~sandsim.solver.integrate.Problem`, nothing run yet.
 
     Parameters
     ----------
@@ -187,39 +216,18 @@ def run_slug(
     t_end : end time [s] for ``stop="time"`` (required there); with
         ``stop="scene"`` an optional time limit
 
-    Returns
-    -------
-    xarray.Dataset with ``p_target(time)``, the scalars I_t, I_0, I_ratio,
-    p_peak, p_plateau, t_pulse, p_analytic, t_pulse_analytic, shock_width,
-    v_reflected, eta_A5, conservation diagnostics, and the profiles
-    ``velocity(snapshot, X)``, ``rel_density(snapshot, X)``.
+    Every input is checked before anything is built (ValueError naming it).
     """
-    if not isinstance(sand, SandParameters):
-        raise ValueError(f"sand={sand!r} must be a SandParameters preset")
-    unknown = set(sand_overrides) - set(SandParameters.__dataclass_fields__)
-    if unknown:
-        raise ValueError(f"unknown slug parameter(s) {sorted(unknown)}; valid: {sorted(SandParameters.__dataclass_fields__)}")
-    from ..input_checks import check_number
-
-    rho_init = check_number("rho_init", rho_init)
-    e = check_number("e", e)
-    v0 = check_number("v0", v0)
-    sand = sand.replace(rho_init=rho_init, e=e, **sand_overrides)
-    settings = settings or SolverSettings(cfl=DEFAULT_CFL)
-    if cfl is not None:
-        settings = settings.replace(cfl=cfl)
+    sand, v0, settings = _validated_slug_inputs(rho_init, e, v0, sand, settings, cfl, sand_overrides)
     validate_slug_inputs(sand, v0, mass_per_area, n_elements, settings, t_bin)
     stop_mode = stop_mode_for(stop, t_end)
-    if not isinstance(viscosity, ArtificialViscosity):
-        raise ValueError(f"viscosity={viscosity!r} must be an ArtificialViscosity")
-    check_range("viscosity.linear", viscosity.linear, 0.0, 10.0, low_open=False)
-    check_range("viscosity.quadratic", viscosity.quadratic, 0.0, 100.0, low_open=False)
+    check_viscosity(viscosity)
 
     density = sand.smeared_density
     length = mass_per_area / density
     nodes = np.linspace(-length, 0.0, n_elements + 1)
-    body = Body("slug", sand, nodes, np.full(n_elements + 1, v0), viscosity=viscosity, density=density)
-    problem = build_problem([body], spherical=False)
+    mesh = build_mesh([Body("slug", sand, nodes, np.full(n_elements + 1, v0), viscosity=viscosity, density=density)],
+                      spherical=False)
     t_c4, t_elastic = _pulse_scales(sand, mass_per_area, v0)
     t_est = max(t_c4, t_elastic)
     if t_bin is None:
@@ -227,27 +235,35 @@ def run_slug(
         # the pulse is set by the elastic round trip (measured ≈ 0.75 × 2L/c),
         # so 600 samples over the larger of the two keeps >= 500 over the pulse
         t_bin = max(t_c4, 0.35 * t_elastic) / SAMPLES_PER_PULSE
-    n_snap = 400 if record_profiles else 0
     snap_every = max(1, int(round(2.5 * t_est / t_bin / 200))) if record_profiles else 0
-    recorder = Recorder(t_bin=t_bin, n_bins=int(3 * t_est / t_bin) + 16, gauge_r=np.zeros(0),
-                        gauge_body=np.zeros(0, dtype=np.int64), snap_every=snap_every, n_snap=n_snap)
-    dx = length / n_elements
-    dt_first = _impact_step(sand, density, dx, v0)
-    a = problem.arrays
-    x0 = a["x"].copy()
-    mass_total = float(np.sum(a["el_mass"]))
-    stats = run_problem(problem, settings, recorder, K.STOP_SLUG if stop_mode is None else stop_mode,
-                        t_end=200.0 * t_est if t_end is None else t_end, dt_first=dt_first,
-                        wall_node=n_elements, wall_x=0.0, dt_max=t_est / 100.0,
-                        t_resolve=IMPACT_TRANSIENT_BINS * t_bin,
-                        rest_energy=REST_ENERGY_FRACTION * 0.5 * mass_total * v0**2,
-                        rest_momentum=REST_MOMENTUM_FRACTION * mass_total * v0)
+    gauge_r, gauge_body = no_gauges()
+    recorder = Recorder(t_bin=t_bin, n_bins=int(3 * t_est / t_bin) + 16, gauge_r=gauge_r, gauge_body=gauge_body,
+                        snap_every=snap_every, n_snap=400 if record_profiles else 0)
+    mass_total = float(np.sum(mesh.elements.mass))
+    return Problem(
+        mesh, settings, recorder, K.STOP_SLUG if stop_mode is None else stop_mode,
+        t_end=200.0 * t_est if t_end is None else t_end, dt_first=_impact_step(sand, density, length / n_elements, v0),
+        dt_max=t_est / 100.0, wall_node=n_elements, wall_x=0.0, t_resolve=IMPACT_TRANSIENT_BINS * t_bin,
+        rest_energy=REST_ENERGY_FRACTION * 0.5 * mass_total * v0**2,
+        rest_momentum=REST_MOMENTUM_FRACTION * mass_total * v0,
+        scene=dict(sand=sand, v0=v0, mass_per_area=mass_per_area, n_elements=n_elements, viscosity=viscosity,
+                   t_bin=t_bin, length=length, x0=mesh.nodes.x.copy(), mass_total=mass_total,
+                   record_profiles=record_profiles),
+    )
 
-    # --- the target pressure ---------------------------------------------------
-    rec = recorder.slug_record
+
+def _target_pressure(problem, stats):
+    """p_target per output interval from the wall bins, the first arrest spread over time (module docstring).
+
+    Returns (time, p_target, t_first, t_leave).
+    """
+    recorder = problem.recorder
+    t_bin = recorder.t_bin
+    wall = recorder.wall_record
     n_used = int(math.ceil(stats["time"] / t_bin))
     impulse_bins = recorder.wall_bins[0, :n_used].copy()
-    t_first, j_first, t_second, t_leave = rec
+    t_first, j_first, t_second, t_leave = (wall[K.W_FIRST_ARREST_T], wall[K.W_FIRST_ARREST_IMPULSE],
+                                           wall[K.W_SECOND_NODE_T], wall[K.W_LEAVE_T])
     if t_first >= 0.0:
         spread = max(0.5 * (t_second - t_first), t_bin) if t_second > t_first else t_bin
         edges = np.arange(n_used + 1) * t_bin
@@ -256,24 +272,34 @@ def run_slug(
     if t_leave < 0.0:
         t_leave = stats["time"]
     time = (np.arange(n_used) + 0.5) * t_bin
-    p_target = impulse_bins / t_bin
-    wall_impulse = float(stats["energy"][K.E_WALL_IMPULSE])
-    i_0 = mass_per_area * v0
-    p_plateau, t_pulse = _plateau_and_pulse(time, p_target, t_bin, max(t_first, 0.0), t_leave)
+    return time, impulse_bins / t_bin, t_first, t_leave
 
-    # --- final state: rebound, conservation ------------------------------------
-    node_mass = a["node_mass"]
-    momentum_final = float(np.sum(node_mass * a["v"]))
-    v_reflected = -momentum_final / mass_total
+
+def _slug_balances(problem, stats):
+    """Final state: rebound speed, energies and the energy and momentum balance errors."""
+    scene = problem.scene
+    mesh = problem.mesh
+    mass_total, v0 = scene["mass_total"], scene["v0"]
+    i_0 = scene["mass_per_area"] * v0
+    wall_impulse = float(problem.recorder.wall_record[K.W_IMPULSE])
+    node_mass = mesh.nodes.mass
+    v_reflected = -float(np.sum(node_mass * mesh.nodes.v)) / mass_total
     ke0 = 0.5 * mass_total * v0**2
-    ke_final = float(0.5 * np.sum(node_mass * a["v"] ** 2))
-    stored = stored_energy(problem)
-    en = stats["energy"]
-    dissipated = dissipated_energy(en)
-    energy_error = (ke_final + stored + dissipated - ke0) / ke0
-    momentum_error = (wall_impulse - (i_0 + mass_total * v_reflected)) / i_0
+    ke_final = float(0.5 * np.sum(node_mass * mesh.nodes.v ** 2))
+    stored = stored_energy(mesh)
+    dissipated = dissipated_energy(stats["energy"])
+    return dict(
+        wall_impulse=wall_impulse, i_0=i_0, v_reflected=v_reflected, ke0=ke0, ke_final=ke_final, stored=stored,
+        dissipated=dissipated, energy_error=(ke_final + stored + dissipated - ke0) / ke0,
+        momentum_error=(wall_impulse - (i_0 + mass_total * v_reflected)) / i_0,
+    )
 
-    # --- profiles on the undeformed coordinate X (0 at the impacted end) -------
+
+def _slug_profiles(problem, t_leave):
+    """Snapshots on the undeformed coordinate X (0 at the impacted end), up to 1.25 × the contact end."""
+    scene = problem.scene
+    recorder = problem.recorder
+    x0 = scene["x0"]
     X = -0.5 * (x0[:-1] + x0[1:])[::-1]
     n_snap_used = int(recorder.snap_count[0])
     snap_t = recorder.snap_t[:n_snap_used]
@@ -281,63 +307,122 @@ def run_slug(
     snap_t = snap_t[keep]
     vel = recorder.snap_v[:n_snap_used][keep][:, ::-1]
     rho_bar = recorder.snap_rho[:n_snap_used][keep][:, ::-1]
-    shock_width, shock_width_time = _shock_width(snap_t, X, vel, v0, length) if record_profiles else (np.nan, np.nan)
+    if scene["record_profiles"]:
+        shock_width = _shock_width(snap_t, X, vel, scene["v0"], scene["length"])
+    else:
+        shock_width = (np.nan, np.nan)
+    return X, snap_t, vel, rho_bar, shock_width
 
-    p_an = appendix_c.target_pressure(sand.rho_solid, sand.rho_init, sand.rho_crit, v0) if sand.rho_init < sand.rho_crit else np.inf
-    t_an = appendix_c.pulse_duration(mass_per_area, sand.rho_solid, sand.rho_init, sand.rho_crit, v0) if sand.rho_init < sand.rho_crit else 0.0
+
+def _slug_references(sand, v0, mass_per_area, length):
+    """Appendix C plateau pressure and pulse (Eqs. C.3, C.4) and η of Eq. A.5."""
+    loose = sand.rho_init < sand.rho_crit
+    p_an = appendix_c.target_pressure(sand.rho_solid, sand.rho_init, sand.rho_crit, v0) if loose else np.inf
+    t_an = appendix_c.pulse_duration(mass_per_area, sand.rho_solid, sand.rho_init, sand.rho_crit, v0) if loose else 0.0
     eta = grain_temperature_ratio(sand.diameter, v0 / length, sand.rho_init, sand.e, v0)
+    return p_an, t_an, eta
 
-    scalar = lambda value, units, long_name, **extra: xr.DataArray(value, attrs=dict(units=units, long_name=long_name, **extra))
+
+def _scalar(value, units, long_name):
+    return xr.DataArray(value, attrs=dict(units=units, long_name=long_name))
+
+
+def _slug_variables(problem, stats, pressure, balances, profiles):
+    """The dataset's variables: target pressure, scalars, conservation diagnostics and profiles."""
+    scene = problem.scene
+    sand, v0 = scene["sand"], scene["v0"]
+    time, p_target, t_first, t_leave = pressure
+    X, snap_t, vel, rho_bar, (shock_width, shock_width_time) = profiles
+    b = balances
+    p_plateau, t_pulse = _plateau_and_pulse(time, p_target, scene["t_bin"], max(t_first, 0.0), t_leave)
+    p_an, t_an, eta = _slug_references(sand, v0, scene["mass_per_area"], scene["length"])
+    en = stats["energy"]
+    return dict(
+        p_target=xr.DataArray(p_target, dims="time", attrs=dict(
+            units="Pa", long_name="pressure on the target, averaged over the output interval")),
+        I_t=_scalar(b["wall_impulse"], "Pa s", "impulse transmitted to the target (integral of p_target)"),
+        I_0=_scalar(b["i_0"], "Pa s", "incoming momentum per area m v0"),
+        I_ratio=_scalar(b["wall_impulse"] / b["i_0"], "1", "transmitted over incoming impulse I_t/I_0"),
+        p_peak=_scalar(float(np.max(p_target)), "Pa", "peak target pressure"),
+        p_plateau=_scalar(p_plateau, "Pa", "plateau target pressure (median over the middle half of the contact)"),
+        t_pulse=_scalar(t_pulse, "s", "time during which p_target exceeds half its plateau"),
+        p_analytic=_scalar(p_an, "Pa", "Appendix C plateau pressure, Eq. C.3"),
+        t_pulse_analytic=_scalar(t_an, "s", "Appendix C pulse duration, Eq. C.4"),
+        shock_width=_scalar(shock_width, "m", "width in X of the densification front (1-99 % of v0) halfway through its traverse"),
+        shock_width_time=_scalar(shock_width_time, "s", "time of the snapshot used for shock_width"),
+        v_reflected=_scalar(b["v_reflected"], "m s-1", "mean rebound speed of the slug after it left the target (positive away from the target)"),
+        eta_A5=_scalar(eta, "1", "grain-temperature validity ratio eta, Eq. A.5 (c=0.3, sqrt(T0)=v0, strain rate v0/L)"),
+        t_contact_end=_scalar(t_leave, "s", "time the impacted end left the target"),
+        energy_kinetic_initial=_scalar(b["ke0"], "J m-2", "initial kinetic energy per area"),
+        energy_kinetic_final=_scalar(b["ke_final"], "J m-2", "final kinetic energy per area"),
+        energy_stored_final=_scalar(b["stored"], "J m-2", "final stored elastic (consolidation) energy per area"),
+        energy_dissipated=_scalar(b["dissipated"], "J m-2", "energy dissipated (Bagnold collisions, viscosity, plasticity, contact)"),
+        energy_dissipated_bagnold=_scalar(float(en[K.E_BAGNOLD]), "J m-2", "energy dissipated by the Bagnold stress, Eq. 3.21"),
+        energy_dissipated_contact=_scalar(float(en[K.E_CONTACT]), "J m-2", "kinetic energy removed by the kinematic wall contact"),
+        energy_balance_error=_scalar(b["energy_error"], "1", "(kinetic + stored + dissipated - initial kinetic) / initial kinetic"),
+        momentum_balance_error=_scalar(b["momentum_error"], "1", "(I_t - I_0 - momentum carried away) / I_0"),
+        mass_total=_scalar(scene["mass_total"], "kg m-2", "slug mass per area (sum of element masses)"),
+        velocity=xr.DataArray(vel, dims=("snapshot", "X"), attrs=dict(
+            units="m s-1", long_name="particle velocity toward the target")),
+        rel_density=xr.DataArray(rho_bar, dims=("snapshot", "X"), attrs=dict(
+            units="1", long_name="relative density (solid volume fraction), Eq. 3.24")),
+    )
+
+
+def _slug_attrs(problem, stats):
+    scene = problem.scene
+    sand, settings, viscosity = scene["sand"], problem.settings, scene["viscosity"]
+    attrs = dict(
+        scene="slug",
+        rho_init=sand.rho_init, e=sand.e, v0=float(scene["v0"]), mass_per_area=float(scene["mass_per_area"]),
+        slug_length=scene["length"], rho_solid=sand.rho_solid, diameter=sand.diameter, rho_crit=sand.rho_crit,
+        alpha=sand.alpha, beta=sand.beta, kappa=sand.kappa, pore_fluid_density=sand.pore_fluid_density,
+        consolidation=sand.consolidation, n_elements=int(scene["n_elements"]), cfl=settings.cfl,
+        dt_growth=settings.dt_growth, volume_limit=settings.volume_limit, viscosity_linear=viscosity.linear,
+        viscosity_quadratic=viscosity.quadratic, t_bin=scene["t_bin"], n_steps=stats["n_steps"],
+        wall_time_s=stats["wall_time_s"], compile_time_s=stats["compile_time_s"], sandsim_version=__version__,
+        t_end=stats["time"],
+    )
+    if sand.consolidation == "drucker_prager":
+        attrs.update(youngs_modulus=sand.youngs_modulus, poisson_ratio=sand.poisson_ratio,
+                     yield_strength=sand.yield_strength, friction=sand.friction,
+                     ref_strain_rate=sand.ref_strain_rate, rate_exponent=sand.rate_exponent)
+    return attrs
+
+
+def assemble_slug(problem, stats):
+    """The ``xarray.Dataset`` of a slug run from its problem (after :func:`run`) and the run statistics.
+
+    ``p_target(time)``, the scalars I_t, I_0, I_ratio, p_peak, p_plateau,
+    t_pulse, p_analytic, t_pulse_analytic, shock_width, v_reflected, eta_A5,
+    conservation diagnostics, and the profiles ``velocity(snapshot, X)``,
+    ``rel_density(snapshot, X)``.
+    """
+    pressure = _target_pressure(problem, stats)
+    balances = _slug_balances(problem, stats)
+    profiles = _slug_profiles(problem, pressure[3])
+    X, snap_t = profiles[0], profiles[1]
     ds = xr.Dataset(
-        data_vars=dict(
-            p_target=xr.DataArray(p_target, dims="time", attrs=dict(
-                units="Pa", long_name="pressure on the target, averaged over the output interval")),
-            I_t=scalar(wall_impulse, "Pa s", "impulse transmitted to the target (integral of p_target)"),
-            I_0=scalar(i_0, "Pa s", "incoming momentum per area m v0"),
-            I_ratio=scalar(wall_impulse / i_0, "1", "transmitted over incoming impulse I_t/I_0"),
-            p_peak=scalar(float(np.max(p_target)), "Pa", "peak target pressure"),
-            p_plateau=scalar(p_plateau, "Pa", "plateau target pressure (median over the middle half of the contact)"),
-            t_pulse=scalar(t_pulse, "s", "time during which p_target exceeds half its plateau"),
-            p_analytic=scalar(p_an, "Pa", "Appendix C plateau pressure, Eq. C.3"),
-            t_pulse_analytic=scalar(t_an, "s", "Appendix C pulse duration, Eq. C.4"),
-            shock_width=scalar(shock_width, "m", "width in X of the densification front (1-99 % of v0) halfway through its traverse"),
-            shock_width_time=scalar(shock_width_time, "s", "time of the snapshot used for shock_width"),
-            v_reflected=scalar(v_reflected, "m s-1", "mean rebound speed of the slug after it left the target (positive away from the target)"),
-            eta_A5=scalar(eta, "1", "grain-temperature validity ratio eta, Eq. A.5 (c=0.3, sqrt(T0)=v0, strain rate v0/L)"),
-            t_contact_end=scalar(t_leave, "s", "time the impacted end left the target"),
-            energy_kinetic_initial=scalar(ke0, "J m-2", "initial kinetic energy per area"),
-            energy_kinetic_final=scalar(ke_final, "J m-2", "final kinetic energy per area"),
-            energy_stored_final=scalar(stored, "J m-2", "final stored elastic (consolidation) energy per area"),
-            energy_dissipated=scalar(dissipated, "J m-2", "energy dissipated (Bagnold collisions, viscosity, plasticity, contact)"),
-            energy_dissipated_bagnold=scalar(float(en[K.E_BAGNOLD]), "J m-2", "energy dissipated by the Bagnold stress, Eq. 3.21"),
-            energy_dissipated_contact=scalar(float(en[K.E_CONTACT]), "J m-2", "kinetic energy removed by the kinematic wall contact"),
-            energy_balance_error=scalar(energy_error, "1", "(kinetic + stored + dissipated - initial kinetic) / initial kinetic"),
-            momentum_balance_error=scalar(momentum_error, "1", "(I_t - I_0 - momentum carried away) / I_0"),
-            mass_total=scalar(mass_total, "kg m-2", "slug mass per area (sum of element masses)"),
-            velocity=xr.DataArray(vel, dims=("snapshot", "X"), attrs=dict(
-                units="m s-1", long_name="particle velocity toward the target")),
-            rel_density=xr.DataArray(rho_bar, dims=("snapshot", "X"), attrs=dict(
-                units="1", long_name="relative density (solid volume fraction), Eq. 3.24")),
-        ),
+        data_vars=_slug_variables(problem, stats, pressure, balances, profiles),
         coords=dict(
-            time=xr.DataArray(time, dims="time", attrs=dict(units="s", long_name="time since impact (output interval centre)")),
+            time=xr.DataArray(pressure[0], dims="time", attrs=dict(units="s", long_name="time since impact (output interval centre)")),
             X=xr.DataArray(X, dims="X", attrs=dict(units="m", long_name="undeformed distance from the impacted end")),
             snapshot_time=xr.DataArray(snap_t, dims="snapshot", attrs=dict(units="s", long_name="snapshot time since impact")),
         ),
     )
     ds.attrs.update(provenance_attrs("sandsim slug impact on a rigid target (Deshpande et al. 2009, section 4)"))
-    ds.attrs.update(
-        scene="slug",
-        rho_init=sand.rho_init, e=sand.e, v0=float(v0), mass_per_area=float(mass_per_area), slug_length=length,
-        rho_solid=sand.rho_solid, diameter=sand.diameter, rho_crit=sand.rho_crit, alpha=sand.alpha, beta=sand.beta,
-        kappa=sand.kappa, pore_fluid_density=sand.pore_fluid_density, consolidation=sand.consolidation,
-        n_elements=int(n_elements), cfl=settings.cfl, dt_growth=settings.dt_growth, volume_limit=settings.volume_limit,
-        viscosity_linear=viscosity.linear, viscosity_quadratic=viscosity.quadratic, t_bin=t_bin,
-        n_steps=stats["n_steps"], wall_time_s=stats["wall_time_s"], compile_time_s=stats["compile_time_s"], sandsim_version=__version__,
-        t_end=stats["time"],
-    )
-    if sand.consolidation == "drucker_prager":
-        ds.attrs.update(youngs_modulus=sand.youngs_modulus, poisson_ratio=sand.poisson_ratio,
-                        yield_strength=sand.yield_strength, friction=sand.friction,
-                        ref_strain_rate=sand.ref_strain_rate, rate_exponent=sand.rate_exponent)
+    ds.attrs.update(_slug_attrs(problem, stats))
     return ds
+
+
+def run_slug(*args, **kwargs):
+    """Run the §4 slug impact and return an ``xarray.Dataset``: ``assemble_slug(problem, run(problem))``.
+
+    Takes the arguments of :func:`build_slug` (``problem = build_slug(...)``);
+    the dataset is described in :func:`assemble_slug`.
+    """
+    problem = build_slug(*args, **kwargs)
+    return assemble_slug(problem, run(problem))
+
+
+run_slug.__signature__ = inspect.signature(build_slug)

@@ -1,7 +1,7 @@
 """Driving the kernel: settings, output buffers, restarts and failure handling."""
 
 import time
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 
 import numba
 import numpy as np
@@ -88,7 +88,8 @@ class Recorder:
         self.snap_v = np.zeros((self.n_snap, n_el))
         self.snap_x = np.zeros((self.n_snap, n_el))
         self.snap_count = np.zeros(1, dtype=np.int64)
-        self.slug_record = np.full(K.N_SLUG_RECORD, -1.0)
+        self.wall_record = np.full(K.N_WALL_RECORD, -1.0)
+        self.wall_record[K.W_IMPULSE] = 0.0
 
     def grow(self):
         """Double the number of bins, keeping what is recorded."""
@@ -97,6 +98,77 @@ class Recorder:
         self.gauge_bins = np.concatenate([self.gauge_bins, np.zeros((self.gauge_bins.shape[0], extra))], axis=1)
         self.front_bins = np.concatenate([self.front_bins, np.full((K.N_FRONTS, extra), np.nan)], axis=1)
         self.n_bins += extra
+
+    def gauges(self):
+        """The kernel's :class:`kernel.Gauges` view of these buffers."""
+        return K.Gauges(self.gauge_r, self.gauge_body, self.gauge_state, self.gauge_bins)
+
+    def records(self):
+        """The kernel's :class:`kernel.Records` view of these buffers."""
+        return K.Records(self.wall_record, self.wall_bins, self.front_bins, self.snap_t, self.snap_rho, self.snap_v,
+                         self.snap_x, self.snap_count)
+
+
+def no_gauges():
+    """Gauge radii and bodies of a run without gauges."""
+    return np.zeros(0), np.zeros(0, dtype=np.int64)
+
+
+@dataclass
+class Problem:
+    """A configured run: the mesh, the recorder and every setting the time loop needs, nothing run yet.
+
+    A scene's ``build_*`` returns one; :func:`run` integrates it; the scene's
+    ``assemble_*`` turns it and the run statistics into a dataset.
+
+    mesh : the :class:`mesh.Mesh` (mutated by the run)
+    settings : :class:`SolverSettings`
+    recorder : :class:`Recorder` (output buffers, allocated by :func:`run`)
+    stop_mode : a kernel ``STOP_*`` code (``STOP_TIME``: run to ``t_end``)
+    t_end : end time [s]; reaching it before the stop criterion is an error except for ``STOP_TIME``
+    dt_first : the first step [s]; dt_max : the largest step [s] (default: the output interval)
+    wall_node, wall_x : the node that meets a rigid wall at x = wall_x (-1: none)
+    t_resolve : until then the step keeps the explicit viscous limit even when the
+        Bagnold stress is implicit, so that an impact transient is resolved in time
+    rest_energy, rest_momentum : the slug's stop tolerances (kinetic + stored
+        energy; momentum toward the wall)
+    max_bins : output buffer limit
+    scene : what the scene's assembly needs besides the mesh (inputs, initial state)
+    """
+
+    mesh: object
+    settings: SolverSettings
+    recorder: Recorder
+    stop_mode: int
+    t_end: float
+    dt_first: float
+    dt_max: float = None
+    wall_node: int = -1
+    wall_x: float = 0.0
+    t_resolve: float = 0.0
+    rest_energy: float = 0.0
+    rest_momentum: float = 0.0
+    max_bins: int = 2_000_000
+    scene: dict = field(default_factory=dict)
+
+    def settings_vector(self):
+        """The kernel's settings vector (``S_*``)."""
+        settings, recorder = self.settings, self.recorder
+        vec = np.zeros(K.N_SETTINGS)
+        for index, value in (
+            (K.S_CFL, settings.cfl), (K.S_DT_GROWTH, settings.dt_growth), (K.S_VOLUME_LIMIT, settings.volume_limit),
+            (K.S_T_END, self.t_end), (K.S_DT_MIN, settings.dt_min),
+            (K.S_DT_MAX, self.dt_max if self.dt_max is not None else recorder.t_bin), (K.S_DT_FIRST, self.dt_first),
+            (K.S_SPHERICAL, 1.0 if self.mesh.spherical else 0.0), (K.S_STOP_MODE, self.stop_mode),
+            (K.S_T_BIN, recorder.t_bin), (K.S_MAX_STEPS, settings.max_steps), (K.S_SNAP_EVERY, recorder.snap_every),
+            (K.S_WALL_X, self.wall_x), (K.S_P_AMBIENT_GAUGE, recorder.p_gauge_ambient),
+            (K.S_MERGE_DT, settings.merge_dt), (K.S_IMPLICIT_BAGNOLD, 1.0 if settings.implicit_bagnold else 0.0),
+            (K.S_T_RESOLVE, self.t_resolve), (K.S_REST_ENERGY, self.rest_energy),
+            (K.S_SKIP_FREE_FLIGHT, 1.0 if settings.skip_free_flight else 0.0),
+            (K.S_REST_MOMENTUM, self.rest_momentum), (K.S_WALL_NODE, self.wall_node),
+        ):
+            vec[index] = value
+        return vec
 
 
 COMPILE_NOTICE_SECONDS = 12
@@ -139,57 +211,48 @@ def compile_kernel(arguments, kernel=K.advance):
     return time.perf_counter() - start
 
 
-def run_problem(problem, settings, recorder, stop_mode, t_end, dt_first, wall_node=-1, wall_x=0.0, dt_max=None,
-                max_bins=2_000_000, t_resolve=0.0, rest_energy=0.0, rest_momentum=0.0):
-    """Integrate ``problem`` until its stop criterion; return run statistics.
+def _work_arrays(mesh):
+    n_nodes = mesh.nodes.x.shape[0]
+    n_bodies = mesh.bodies.first_el.shape[0]
+    return K.Work(v_star=np.zeros(n_nodes), v_old=np.zeros(n_nodes), acc=np.zeros(n_nodes), tri_c=np.zeros(n_nodes),
+                  tri_d=np.zeros(n_nodes), contact_v_old=np.zeros(2 * max(n_bodies - 1, 1)), wall_v_old=np.zeros(1))
 
-    ``t_resolve``: until then the step keeps the explicit viscous limit even
-    when the Bagnold stress is implicit, so that an impact transient is
-    resolved in time.  ``rest_energy``, ``rest_momentum``: the slug's stop
-    tolerances (kinetic + stored energy; momentum toward the wall).  Raises SolverError on NaN, an inverted element, a collapsed step, negative
+
+def _check_status(problem, status, clock):
+    if status < 0:
+        raise SolverError(
+            f"solver stopped at t={clock[K.C_TIME]:.6g} s after {int(clock[K.C_STEPS])} steps: "
+            f"{K.STATUS_MESSAGES[status]}; no result was written"
+        )
+    if status == K.STATUS_TIME_LIMIT and problem.stop_mode != K.STOP_TIME:
+        raise SolverError(
+            f"time limit t_end={problem.t_end:.6g} s reached before the scene's stop criterion "
+            f"({int(clock[K.C_STEPS])} steps); raise t_end or check the inputs"
+        )
+
+
+def run(problem):
+    """Integrate a configured :class:`Problem` until its stop criterion; return run statistics.
+
+    Raises SolverError on NaN, an inverted element, a collapsed step, negative
     gas energy or when the time limit passes before the stop criterion (except
-    for ``STOP_TIME``).  Arrays in ``problem.arrays`` and ``recorder`` hold the
-    final state and the records.
+    for ``STOP_TIME``).  ``problem.mesh`` and ``problem.recorder`` hold the
+    final state and the records; the statistics are a dict (status, time,
+    n_steps, wall_time_s: the time loop only, compile_time_s, energy: the
+    ledger, n_elements_final, n_merges).
     """
-    a = problem.arrays
-    n_el = problem.n_elements
+    mesh, recorder = problem.mesh, problem.recorder
+    n_el = mesh.n_elements
     recorder.allocate(n_el)
-    vec = np.zeros(K.N_SETTINGS)
-    vec[K.S_CFL] = settings.cfl
-    vec[K.S_DT_GROWTH] = settings.dt_growth
-    vec[K.S_VOLUME_LIMIT] = settings.volume_limit
-    vec[K.S_T_END] = t_end
-    vec[K.S_DT_MIN] = settings.dt_min
-    vec[K.S_DT_MAX] = dt_max if dt_max is not None else recorder.t_bin
-    vec[K.S_DT_FIRST] = dt_first
-    vec[K.S_SPHERICAL] = 1.0 if problem.spherical else 0.0
-    vec[K.S_STOP_MODE] = stop_mode
-    vec[K.S_T_BIN] = recorder.t_bin
-    vec[K.S_MAX_STEPS] = settings.max_steps
-    vec[K.S_SNAP_EVERY] = recorder.snap_every
-    vec[K.S_WALL_X] = wall_x
-    vec[K.S_P_AMBIENT_GAUGE] = recorder.p_gauge_ambient
-    vec[K.S_MERGE_DT] = settings.merge_dt
-    vec[K.S_IMPLICIT_BAGNOLD] = 1.0 if settings.implicit_bagnold else 0.0
-    vec[K.S_T_RESOLVE] = t_resolve
-    vec[K.S_REST_ENERGY] = rest_energy
-    vec[K.S_SKIP_FREE_FLIGHT] = 1.0 if settings.skip_free_flight else 0.0
-    vec[K.S_REST_MOMENTUM] = rest_momentum
+    settings = problem.settings_vector()
     clock = np.zeros(K.N_CLOCK)
     clock[K.C_N_ELEMENTS] = n_el
-    energy = np.zeros(K.N_ENERGY)
+    ledger = np.zeros(K.N_ENERGY)
+    work = _work_arrays(mesh)
 
     def kernel_arguments():
-        return (
-            a["x"], a["v"], a["node_mass"], a["node_fixed"], a["force"],
-            a["el_left"], a["el_mat"], a["el_mass"], a["el_vol0"], a["el_vol"], a["el_energy"], a["el_pgas"],
-            a["el_sig_r"], a["el_sig_t"], a["el_q"], a["el_sc_r"], a["el_sc_t"], a["el_sd_r"], a["el_sd_t"], a["el_mu"], a["el_dt"], a["el_origin"], a["el_cum"],
-            a["mat"], a["body_first_el"], a["body_last_el"], wall_node,
-            vec, clock, energy,
-            recorder.slug_record, recorder.wall_bins,
-            recorder.gauge_r, recorder.gauge_body, recorder.gauge_state, recorder.gauge_bins,
-            recorder.front_bins, recorder.snap_t, recorder.snap_rho, recorder.snap_v, recorder.snap_x, recorder.snap_count,
-        )
+        return (mesh.materials, mesh.nodes, mesh.elements, mesh.bodies, recorder.gauges(), recorder.records(), work,
+                settings, clock, ledger)
 
     compile_time = compile_kernel(kernel_arguments())
     wall_time = 0.0
@@ -197,34 +260,16 @@ def run_problem(problem, settings, recorder, stop_mode, t_end, dt_first, wall_no
         start = time.perf_counter()
         status = K.advance(*kernel_arguments())
         wall_time += time.perf_counter() - start
-        if status == K.STATUS_BUFFER_FULL:
-            if recorder.n_bins >= max_bins:
-                raise SolverError(f"output buffer limit of {max_bins} bins reached at t={clock[K.C_TIME]:.6g} s")
-            recorder.grow()
-            continue
-        break
-    if status < 0:
-        raise SolverError(
-            f"solver stopped at t={clock[K.C_TIME]:.6g} s after {int(clock[K.C_STEPS])} steps: "
-            f"{K.STATUS_MESSAGES[status]}; no result was written"
-        )
-    if status == K.STATUS_TIME_LIMIT and stop_mode != K.STOP_TIME:
-        raise SolverError(
-            f"time limit t_end={t_end:.6g} s reached before the scene's stop criterion "
-            f"({int(clock[K.C_STEPS])} steps); raise t_end or check the inputs"
-        )
+        if status != K.STATUS_BUFFER_FULL:
+            break
+        if recorder.n_bins >= problem.max_bins:
+            raise SolverError(f"output buffer limit of {problem.max_bins} bins reached at t={clock[K.C_TIME]:.6g} s")
+        recorder.grow()
+    _check_status(problem, status, clock)
     n_el_final = int(clock[K.C_N_ELEMENTS])
     if n_el_final < n_el:
-        # merging removed elements and nodes: trim the arrays to what is live
-        n_nodes = n_el_final + a["body_first_el"].shape[0]
-        for key in ("x", "v", "node_mass", "node_fixed", "force"):
-            a[key] = a[key][:n_nodes]
-        for key in ("el_left", "el_mat", "el_mass", "el_vol0", "el_vol", "el_energy", "el_pgas", "el_sig_r",
-                    "el_sig_t", "el_q", "el_sc_r", "el_sc_t", "el_sd_r", "el_sd_t", "el_mu", "el_dt"):
-            a[key] = a[key][:n_el_final]
-        a["el_origin"] = a["el_origin"][: n_el_final + 1]
-        a["el_cum"] = a["el_cum"][: n_el_final + 1]
-    if not (np.all(np.isfinite(a["x"])) and np.all(np.isfinite(a["v"]))):
+        mesh.trim(n_el_final)  # merging removed elements and nodes
+    if not (np.all(np.isfinite(mesh.nodes.x)) and np.all(np.isfinite(mesh.nodes.v))):
         raise SolverError("non-finite nodal state at the end of the run; no result was written")
     return dict(
         status=status,
@@ -232,46 +277,48 @@ def run_problem(problem, settings, recorder, stop_mode, t_end, dt_first, wall_no
         n_steps=int(clock[K.C_STEPS]),
         wall_time_s=wall_time,
         compile_time_s=compile_time,
-        energy=energy,
-        n_elements_final=int(clock[K.C_N_ELEMENTS]),
+        energy=ledger,
+        n_elements_final=n_el_final,
         n_merges=int(clock[K.C_N_MERGES]),
     )
 
 
-def kinetic_energy(problem):
-    a = problem.arrays
-    return float(0.5 * np.sum(a["node_mass"] * a["v"] ** 2))
+def run_problem(mesh, settings, recorder, stop_mode, t_end, dt_first, **controls):
+    """``run(Problem(mesh, settings, recorder, stop_mode, t_end, dt_first, **controls))``, in one call."""
+    return run(Problem(mesh, settings, recorder, stop_mode, t_end, dt_first, **controls))
 
 
-def momentum(problem):
-    a = problem.arrays
-    return float(np.sum(a["node_mass"] * a["v"]))
+def kinetic_energy(mesh):
+    return float(0.5 * np.sum(mesh.nodes.mass * mesh.nodes.v ** 2))
 
 
-def stored_energy(problem):
+def momentum(mesh):
+    return float(np.sum(mesh.nodes.mass * mesh.nodes.v))
+
+
+def stored_energy(mesh):
     """Elastic energy stored in the granular bodies [J per unit area or steradian].
 
     Eq. 3.23 in closed form for elastic consolidation, ½ σ:C⁻¹:σ for
     Drucker-Prager (App. B1); gas bodies store none (their energy is internal).
     """
+    from ..materials.drucker_prager import dp_stored_energy
     from ..materials.granular import consolidation_energy
     from ..materials.presets import SandParameters
 
-    a = problem.arrays
+    el = mesh.elements
     total = 0.0
-    for b, body in enumerate(problem.bodies):
+    for b, body in enumerate(mesh.descriptions):
         sand = body.material
         if not isinstance(sand, SandParameters):
             continue
-        sl = slice(a["body_first_el"][b], a["body_last_el"][b] + 1)
+        sl = mesh.body_elements(b)
         if sand.consolidation == "elastic":
-            crit = a["el_vol0"][sl] * sand.rho_init / sand.rho_crit
-            total += sum(consolidation_energy(v, c, sand.kappa) for v, c in zip(a["el_vol"][sl], crit))
+            crit = el.vol0[sl] * sand.rho_init / sand.rho_crit
+            total += sum(consolidation_energy(v, c, sand.kappa) for v, c in zip(el.vol[sl], crit))
         else:
-            from ..materials.drucker_prager import dp_stored_energy
-
             total += sum(dp_stored_energy(r, t, sand.youngs_modulus, sand.poisson_ratio) * v
-                         for r, t, v in zip(a["el_sc_r"][sl], a["el_sc_t"][sl], a["el_vol"][sl]))
+                         for r, t, v in zip(el.sig_consolidation_r[sl], el.sig_consolidation_t[sl], el.vol[sl]))
     return float(total)
 
 

@@ -32,22 +32,86 @@ close the gap exactly; pairs that would separate are left alone, so
 interfaces carry compression only, may open, and may re-contact.  The kinetic
 energy removed by a contact is booked as contact dissipation.
 
+The physics of the materials is not written here: every constitutive
+formula (the ideal gas, Eqs. 5.1-5.2; λ, g and the Bagnold stress, Eqs.
+3.8-3.21; consolidation, Eqs. 3.23-3.24; Drucker-Prager, App. B1) is a
+function of :mod:`sandsim.materials`, called by the stages below.
+
+The state, grouped by owner
+---------------------------
+``materials`` : the material table, one row per body (``M_*`` columns).
+``nodes`` : :class:`Nodes` (x, v, mass, fixed, force, inv_mass).
+``elements`` : :class:`Elements` (connectivity, volumes, energy, stresses,
+    viscosity, stable step, original numbering and cumulative mass).
+``bodies`` : :class:`Bodies` (first and last element of each body).
+``gauges`` : :class:`Gauges` (radii, body, state rows ``G_*``, trace bins).
+``records`` : :class:`Records` (wall record ``W_*``, wall and front bins, snapshots).
+``work`` : :class:`Work`, scratch arrays of one step.
+``settings`` (``S_*``), ``clock`` (``C_*``), ``ledger`` (``E_*``, energy only).
+
+The time loop, one step (:func:`advance`)
+-----------------------------------------
+1. :func:`compute_forces` and :func:`step_size` (the step formula above);
+2. :func:`update_momentum` (v^{n+1/2} = v^{n-1/2} + Δt F/m);
+3. :func:`implicit_bagnold` (planar single body: the Bagnold stress implicit,
+   with the wall's hold and release);
+4. :func:`apply_contacts` (body interfaces, then the rigid wall);
+5. :func:`book_implicit_bagnold_work`, :func:`move_nodes`;
+6. :func:`update_elements` (strain rates, the constitutive update per
+   material type, each element's stable step);
+7. :func:`merge_thin_elements`;
+8. :func:`record_step` (wall arrest, gauges, fronts, snapshots);
+9. :func:`stop_test` and :func:`nan_guard`.
+
+How to add X
+------------
+* **A movable target** (a plate of mass M instead of the rigid wall): a
+  boundary condition, so only :func:`apply_contacts` changes (the wall
+  branch: a momentum-conserving node-plate contact instead of the
+  kinematic stop, the plate's velocity and position as new ``W_*`` slots of
+  the wall record, set up by the scene), and :func:`implicit_bagnold`'s
+  hold test reads the plate position from that record instead of
+  ``S_WALL_X``.  The loop does not change.
+* **An equation of state (JWL products)**: a new ``TYPE_JWL`` with its
+  parameters as new ``M_*`` columns of the material table (filled by
+  ``mesh.material_row`` from a new preset), its p(ρ, E), c² and energy
+  update as functions in ``sandsim/materials/``, and one new branch in
+  :func:`update_elements` calling a ``_update_jwl`` beside
+  :func:`_update_gas`.  Nothing else reads the equation of state.
+* **A geometry (cylindrical symmetry)**: V = (r_b² - r_a²)/2 per radian and
+  one hoop direction.  The geometry lives in :func:`_element_volume`,
+  :func:`_mid_step_rates` and :func:`compute_forces` (H with one hoop
+  stress); ``S_SPHERICAL`` becomes a geometry code read there and in the
+  gauge area (r_g for cylinders).  The loop does not change.
+
 Status codes returned by :func:`advance` are module constants; negative codes
 are failures and carry a message in ``STATUS_MESSAGES``.
 """
 
 import math
+from collections import namedtuple
 
-import numpy as np
 from numba import njit
 
-from ..materials.granular import RHO_BAR_MAX, bagnold_stress, consolidation_energy, log_ratio
 from ..materials.drucker_prager import dp_update
+from ..materials.granular import (
+    bagnold_flow_rate,
+    bagnold_g,
+    bagnold_secant_viscosity,
+    bagnold_stress,
+    bagnold_tangent,
+    consolidation_energy,
+    consolidation_stress,
+    linear_concentration,
+    relative_density,
+)
+from ..materials.ideal_gas import gas_energy_update, gas_pressure, gas_sound_speed_squared
 
 # --- status codes -----------------------------------------------------------
-STATUS_STOPPED = 0  # the scene's stop criterion was met
+STATUS_DONE = 0  # the scene's stop criterion was met (success)
 STATUS_TIME_LIMIT = 1  # t reached t_end
 STATUS_BUFFER_FULL = 2  # output bins exhausted: extend and call again
+STATUS_RUNNING = 3  # within the kernel only: no reason to stop yet
 STATUS_NAN = -1
 STATUS_INVERTED = -2
 STATUS_DT_COLLAPSE = -3
@@ -111,7 +175,8 @@ S_T_RESOLVE = 16  # until this time the step also honours the explicit viscous l
 S_REST_ENERGY = 17  # slug: stop once kinetic + stored energy falls below this [J per unit area] (0: never)
 S_SKIP_FREE_FLIGHT = 18  # 1: loose, non-compressing, unstressed planar elements skip the constitutive update
 S_REST_MOMENTUM = 19  # slug: momentum toward the wall [kg m-1 s-1 per unit area] below which it counts as none
-N_SETTINGS = 20
+S_WALL_NODE = 20  # the node that meets the rigid wall at S_WALL_X (-1: no wall)
+N_SETTINGS = 21
 
 STOP_SLUG = 0
 STOP_TRAILING_EDGE = 1
@@ -132,15 +197,15 @@ E_VISCOSITY_SAND = 1  # artificial-viscosity work in the sand
 E_PLASTIC = 2  # Drucker-Prager plastic work
 E_CONTACT = 3  # kinetic energy removed by kinematic contacts
 E_MERGE = 4  # energy lost when elements are merged
-E_WALL_IMPULSE = 5  # total impulse delivered to the rigid wall [Pa s]
-N_ENERGY = 6
+N_ENERGY = 5
 
-# --- slug record ----------------------------------------------------------------
-R_FIRST_ARREST_T = 0
-R_FIRST_ARREST_J = 1
-R_SECOND_NODE_T = 2
-R_LEAVE_T = 3
-N_SLUG_RECORD = 4
+# --- wall record (the rigid target) ---------------------------------------------
+W_FIRST_ARREST_T = 0  # time the first node was stopped by the wall (-1: not yet)
+W_FIRST_ARREST_IMPULSE = 1  # the impulse of that first arrest [Pa s]
+W_SECOND_NODE_T = 2  # time the second node slowed to half the free speed (-1: not yet)
+W_LEAVE_T = 3  # last time the wall was pushed (-1: never)
+W_IMPULSE = 4  # total impulse delivered to the wall [Pa s]
+N_WALL_RECORD = 5
 
 # --- gauge state rows -----------------------------------------------------------
 G_T_ARRIVAL = 0
@@ -157,6 +222,44 @@ FRONT_LEADING = 2
 FRONT_SHOCK = 3
 N_FRONTS = 4
 
+# --- the state structures ---------------------------------------------------------
+Nodes = namedtuple("Nodes", ["x", "v", "mass", "fixed", "force", "inv_mass"])
+"""Node arrays: position, velocity (half steps), lumped mass, 1 where fixed, force, 1/mass."""
+
+Elements = namedtuple("Elements", [
+    "left",  # index of the element's left (inner) node
+    "mat",  # row of the material table
+    "mass", "vol0", "vol",  # mass, initial and current volume (per unit area or steradian)
+    "energy", "p_gas",  # gas: specific internal energy, pressure without the p_a offset
+    "sig_r", "sig_t",  # material stress, radial (axial) and hoop (lateral), tension positive
+    "q",  # artificial viscosity (a pressure)
+    "sig_consolidation_r", "sig_consolidation_t",  # Drucker-Prager consolidation stress (App. B1)
+    "sig_dynamic_r", "sig_dynamic_t",  # Bagnold dynamic stress (Eq. 3.21)
+    "mu",  # secant Bagnold viscosity σ_r/ε̇_r for the implicit update
+    "dt",  # stable step
+    "origin",  # (n+1) first original element of each element (merging joins runs)
+    "cumulative_mass",  # (n+1) mass of all elements before each element
+])
+"""Element arrays (structure of arrays)."""
+
+Bodies = namedtuple("Bodies", ["first_el", "last_el"])
+"""First and last element of each body, ordered outward."""
+
+Gauges = namedtuple("Gauges", ["r", "body", "state", "bins"])
+"""Eulerian stations: radius, body searched (-1: any), state rows ``G_*``, bins 3g+0/1/2 = ∫p_s, ∫p_d, ∫ρv."""
+
+Records = namedtuple("Records", ["wall", "wall_bins", "front_bins", "snap_t", "snap_rho", "snap_v", "snap_x",
+                                 "snap_count"])
+"""Wall record (``W_*``), wall impulse per bin, fronts per bin, and profile snapshots."""
+
+Work = namedtuple("Work", ["v_star", "v_old", "acc", "tri_c", "tri_d", "contact_v_old", "wall_v_old"])
+"""Scratch arrays of one step (explicit predictor, old velocities, accelerations, Thomas sweep)."""
+
+
+# =============================================================================
+# small pieces
+# =============================================================================
+
 
 @njit(cache=True, inline="always")
 def _element_volume(xa, xb, spherical):
@@ -166,19 +269,61 @@ def _element_volume(xa, xb, spherical):
 
 
 @njit(cache=True, inline="always")
-def _bagnold_g(mat, m, vol, vol0):
-    """g of Eq. 3.18 (f = eλ, Eq. 3.20) at the element's relative density (Eq. 3.24)."""
-    if vol < vol0 * mat[m, M_CRIT_RATIO]:
-        return mat[m, M_G_CRIT]  # consolidated: ρ̄ = ρ̄_crit, no cube root
-    rho_bar = mat[m, M_RHO_INIT] * vol0 / vol
-    lam = 1.0 / (np.cbrt(RHO_BAR_MAX / rho_bar) - 1.0)
-    return lam * lam * mat[m, M_G_PREFACTOR]
+def _mid_step_rates(xa, xb, va, vb, dt, spherical):
+    """Volume and strain rates at the mid-step configuration (the compatible discretisation).
+
+    Returns (V_mid, ε̇_kk, ε̇_θ, ε̇_r); planar: ε̇_θ = 0.
+    """
+    xam = xa - 0.5 * dt * va
+    xbm = xb - 0.5 * dt * vb
+    if spherical:
+        vol_mid = (xbm * xbm * xbm - xam * xam * xam) / 3.0
+        d_kk = (xbm * xbm * vb - xam * xam * va) / vol_mid
+        d_t = (va + vb) / (xam + xbm)
+    else:
+        vol_mid = xbm - xam
+        d_kk = (vb - va) / vol_mid
+        d_t = 0.0
+    return vol_mid, d_kk, d_t, d_kk - 2.0 * d_t
 
 
 @njit(cache=True, inline="always")
-def _interface_nodes(bdy, el_left, body_first_el, body_last_el):
+def _artificial_viscosity(rho, c, dv, q_lin, q_quad):
+    """von Neumann-Richtmyer + Landshoff q = ρ (C_Q Δv² - C_L c Δv) for Δv < 0 (a pressure)."""
+    return rho * (q_quad * dv * dv - q_lin * c * dv)
+
+
+@njit(cache=True, inline="always")
+def _viscous_speed(c, dv, q_lin, q_quad):
+    """The artificial-viscosity part of a in the step formula: C_L c + 2 C_Q |Δv| (Δv < 0)."""
+    return q_lin * c - 2.0 * q_quad * dv
+
+
+@njit(cache=True, inline="always")
+def stable_step(length, visc_a, c2):
+    """The step formula Δt = Δr / (a + sqrt(a² + c²)) (``length`` may carry the CFL factor)."""
+    return length / (visc_a + math.sqrt(visc_a * visc_a + c2))
+
+
+@njit(cache=True, inline="always")
+def _element_g(materials, m, vol, vol0):
+    """g of Eq. 3.18 at the element's relative density (Eq. 3.24); consolidated: the tabled g at ρ̄_crit."""
+    if vol < vol0 * materials[m, M_CRIT_RATIO]:
+        return materials[m, M_G_CRIT]
+    rho_bar = relative_density(vol, vol0, materials[m, M_RHO_INIT], materials[m, M_RHO_CRIT])
+    return bagnold_g(linear_concentration(rho_bar), materials[m, M_G_PREFACTOR])
+
+
+@njit(cache=True, inline="always")
+def _interface_nodes(bdy, elements, bodies):
     """The outer node of body ``bdy`` and the inner node of body ``bdy + 1`` (a contact pair)."""
-    return el_left[body_last_el[bdy]] + 1, el_left[body_first_el[bdy + 1]]
+    return elements.left[bodies.last_el[bdy]] + 1, elements.left[bodies.first_el[bdy + 1]]
+
+
+@njit(cache=True, inline="always")
+def _implicit_on(settings, bodies):
+    """Whether the Bagnold stress is implicit: asked for, planar and one body."""
+    return settings[S_IMPLICIT_BAGNOLD] != 0.0 and settings[S_SPHERICAL] == 0.0 and bodies.first_el.shape[0] == 1
 
 
 @njit(cache=True)
@@ -198,26 +343,34 @@ def _deposit(bins, row, t0, t1, t_bin, rate):
             bins[row, k] += rate * (hi - lo)
 
 
-@njit(cache=True)
-def compute_forces(x, force, el_left, el_vol, el_sig_r, el_sig_t, el_q, el_sd_r, n_el, spherical, implicit):
-    """Nodal forces from element stresses (compatible with the strain rates).
+# =============================================================================
+# 1. forces and the step size
+# =============================================================================
 
-    With ``implicit`` the Bagnold part ``el_sd_r`` is left out: it enters the
-    velocity update implicitly (:func:`_implicit_bagnold_velocities`).
+
+@njit(cache=True)
+def compute_forces(nodes, elements, n_el, spherical, implicit):
+    """Nodal forces from element stresses, compatible with the strain rates (module docstring).
+
+    F_b = -σ_r r_b² - H, F_a = σ_r r_a² - H (planar: ∓σ_r), with σ = material
+    stress minus q.  With ``implicit`` the Bagnold part is left out: it enters
+    the velocity update implicitly (:func:`implicit_bagnold`).
     """
+    x = nodes.x
+    force = nodes.force
     for i in range(force.shape[0]):
         force[i] = 0.0
     for k in range(n_el):
-        a = el_left[k]
+        a = elements.left[k]
         b = a + 1
-        s_r = el_sig_r[k] - el_q[k]
+        s_r = elements.sig_r[k] - elements.q[k]
         if implicit:
-            s_r -= el_sd_r[k]
+            s_r -= elements.sig_dynamic_r[k]
         if spherical:
-            s_t = el_sig_t[k] - el_q[k]
+            s_t = elements.sig_t[k] - elements.q[k]
             xa = x[a]
             xb = x[b]
-            hoop = 2.0 * (s_t - s_r) * el_vol[k] / (xa + xb)
+            hoop = 2.0 * (s_t - s_r) * elements.vol[k] / (xa + xb)
             force[b] += -s_r * xb * xb - hoop
             force[a] += s_r * xa * xa - hoop
         else:
@@ -226,278 +379,7 @@ def compute_forces(x, force, el_left, el_vol, el_sig_r, el_sig_t, el_q, el_sd_r,
 
 
 @njit(cache=True)
-def update_elements(
-    x, v, dt, dt_prev, el_left, el_mat, el_mass, el_vol0, el_vol, el_energy, el_pgas,
-    el_sig_r, el_sig_t, el_q, el_sc_r, el_sc_t, el_sd_r, el_sd_t, el_mu, el_dt, mat, n_el, spherical, volume_limit,
-    energy, implicit, implicit_now, skip_free_flight=True,
-):
-    """Strain rates, constitutive update and stable step for every element.
-
-    Returns (status, any_consolidated): whether some granular element is
-    consolidated and so still stores elastic energy (the slug's stop test).
-    """
-    any_active = False
-    for k in range(n_el):
-        a = el_left[k]
-        b = a + 1
-        xa = x[a]
-        xb = x[b]
-        va = v[a]
-        vb = v[b]
-        thickness = xb - xa
-        if not (thickness > 0.0):
-            if thickness != thickness:
-                return STATUS_NAN, any_active
-            return STATUS_INVERTED, any_active
-        vol = _element_volume(xa, xb, spherical)
-        m = el_mat[k]
-        if (skip_free_flight and not spherical and va <= vb and mat[m, M_TYPE] == TYPE_GRANULAR and mat[m, M_CONSOLIDATION] == 0.0
-                and vol >= el_vol0[k] * mat[m, M_CRIT_RATIO] and el_mu[k] == 0.0 and el_sd_r[k] == 0.0
-                and el_q[k] == 0.0):
-            # free flight: loose, not compressing, and no stress applied in the
-            # last step, so no stress, no dissipation and no stiffness to check
-            el_sig_r[k] = 0.0
-            el_sig_t[k] = 0.0
-            el_sd_t[k] = 0.0
-            el_vol[k] = vol
-            el_dt[k] = volume_limit * thickness / (vb - va) if vb > va else 1e300
-            continue
-        # rates at the mid-step configuration
-        xam = xa - 0.5 * dt * va
-        xbm = xb - 0.5 * dt * vb
-        if spherical:
-            vol_mid = (xbm * xbm * xbm - xam * xam * xam) / 3.0
-            d_kk = (xbm * xbm * vb - xam * xam * va) / vol_mid
-            d_t = (va + vb) / (xam + xbm)
-        else:
-            vol_mid = xbm - xam
-            d_kk = (vb - va) / vol_mid
-            d_t = 0.0
-        d_r = d_kk - 2.0 * d_t
-        dv = vb - va
-        mass = el_mass[k]
-        rho_mix = mass / vol
-        q_lin = mat[m, M_Q_LINEAR]
-        q_quad = mat[m, M_Q_QUADRATIC]
-        c2 = 0.0
-        visc_a = 0.0
-        q = 0.0
-        if mat[m, M_TYPE] == TYPE_GAS:
-            gamma = mat[m, M_GAMMA]
-            e_old = el_energy[k]
-            c_old = math.sqrt(gamma * (gamma - 1.0) * e_old)
-            if dv < 0.0:
-                q = (mass / vol_mid) * (q_quad * dv * dv - q_lin * c_old * dv)
-            dvol = vol - el_vol[k]
-            # the viscous heating uses the q that acted in this step's momentum
-            # update (compatible with the kinetic energy it removed); a q from a
-            # different time level leaves the Noh plateau 6 % low.  An element
-            # that has turned to expand gets no q work: a lagged q pushing it
-            # open would otherwise drain a rarefied gas below zero energy
-            q_work = el_q[k] if dvol < 0.0 else 0.0
-            e_new = (e_old - (0.5 * el_pgas[k] + q_work) * dvol / mass) / (1.0 + 0.5 * (gamma - 1.0) * dvol / vol)
-            if not (e_new >= 0.0):
-                if e_new != e_new:
-                    return STATUS_NAN, any_active
-                return STATUS_NEGATIVE_ENERGY, any_active
-            p_new = (gamma - 1.0) * rho_mix * e_new
-            el_energy[k] = e_new
-            el_pgas[k] = p_new
-            sig = -(p_new - mat[m, M_P_AMBIENT])
-            el_sig_r[k] = sig
-            el_sig_t[k] = sig
-            c2 = gamma * (gamma - 1.0) * e_new
-            if dv < 0.0:
-                visc_a = q_lin * math.sqrt(c2) - 2.0 * q_quad * dv
-        else:
-            vol_crit = el_vol0[k] * mat[m, M_CRIT_RATIO]
-            consolidated = vol < vol_crit
-            # could it reconsolidate within the next step?  keep the elastic limit
-            near = (not consolidated) and (vol - vol_crit < -2.0 * d_kk * vol * dt)
-            # dissipation = work of the dynamic stresses actually applied during
-            # this step (computed from the previous rates), so the energy ledger
-            # measures the discrete system, not an idealisation of it
-            if not implicit:  # (the implicit update books its own work in advance)
-                energy[E_BAGNOLD] += (el_sd_r[k] * d_r + 2.0 * el_sd_t[k] * d_t) * vol_mid * dt
-            energy[E_VISCOSITY_SAND] += -el_q[k] * d_kk * vol_mid * dt
-            sig_r = 0.0
-            sig_t = 0.0
-            tangent = 0.0
-            alpha = mat[m, M_ALPHA]
-            beta = mat[m, M_BETA]
-            d_e = (2.0 / 3.0) * abs(d_r - d_t)
-            if alpha * d_e - beta * d_kk > 0.0:
-                g = _bagnold_g(mat, m, vol, el_vol0[k])
-                sig_r, sig_t, power, tangent = bagnold_stress(d_r, d_t, g, alpha, beta)
-            el_sd_r[k] = sig_r
-            el_sd_t[k] = sig_t
-            # secant viscosity of the uniaxial Bagnold stress, σ_r = μ ε̇_r (implicit update)
-            el_mu[k] = sig_r / d_r if (d_r < 0.0 and sig_r < 0.0) else 0.0
-            if mat[m, M_CONSOLIDATION] == 0.0:
-                if consolidated:
-                    s = mat[m, M_KAPPA] * log_ratio(vol / vol_crit)
-                    sig_r += s
-                    sig_t += s
-                    if vol < (1.0 - 1e-6) * vol_crit:
-                        any_active = True  # consolidated beyond round-off-level strain
-                if consolidated or near:
-                    c2 = mat[m, M_KAPPA] / rho_mix
-            else:
-                if consolidated:
-                    sc_r, sc_t, work = dp_update(
-                        d_r, d_t, dt, el_sc_r[k], el_sc_t[k], mat[m, M_DP_E], mat[m, M_DP_NU],
-                        mat[m, M_DP_SIGMA0], mat[m, M_DP_FRICTION], mat[m, M_DP_EPS0], mat[m, M_DP_M],
-                    )
-                    el_sc_r[k] = sc_r
-                    el_sc_t[k] = sc_t
-                    energy[E_PLASTIC] += work * vol_mid
-                    sig_r += sc_r
-                    sig_t += sc_t
-                    any_active = True  # consolidated
-                else:
-                    el_sc_r[k] = 0.0
-                    el_sc_t[k] = 0.0
-                if consolidated or near:
-                    c2 = mat[m, M_DP_MODULUS] / rho_mix
-            if dv < 0.0 and (q_lin > 0.0 or q_quad > 0.0):
-                q = rho_mix * (q_quad * dv * dv - q_lin * math.sqrt(c2) * dv)
-                visc_a = q_lin * math.sqrt(c2) - 2.0 * q_quad * dv
-            el_sig_r[k] = sig_r
-            el_sig_t[k] = sig_t
-            if not implicit_now:
-                visc_a += tangent / (rho_mix * thickness)
-        el_q[k] = q
-        el_vol[k] = vol
-        step = thickness / (visc_a + math.sqrt(visc_a * visc_a + c2)) if (visc_a > 0.0 or c2 > 0.0) else 1e300
-        rate = abs(d_kk)
-        limit = volume_limit
-        if c2 > 0.0 and mat[m, M_TYPE] == TYPE_GRANULAR:
-            # consolidated (or about to be): the elastic branch is stiff, so a
-            # compression is resolved over several steps (lesson 2 of NOTES)
-            limit = 0.1 * volume_limit
-        if rate * step > limit:
-            step = limit / rate
-        el_dt[k] = step
-    return STATUS_STOPPED, any_active
-
-
-@njit(cache=True)
-def _apply_pair_contact(ia, ib, x, v, node_mass, dt, va_old, vb_old, energy):
-    """Kinematic, momentum-conserving, compression-only contact of node ia (inside) and ib (outside).
-
-    The energy a contact removes is its impulse times the step-averaged
-    velocity, J (v_old + v_new)/2 per node: zero for nodes resting in contact,
-    ½ m v² for a node arrested from speed v (see :func:`advance`).
-    """
-    gap = x[ib] - x[ia]
-    if x[ia] + dt * v[ia] <= x[ib] + dt * v[ib]:
-        return False
-    ma = node_mass[ia]
-    mb = node_mass[ib]
-    momentum = ma * v[ia] + mb * v[ib]
-    vb_new = (momentum - ma * gap / dt) / (ma + mb)
-    va_new = vb_new + gap / dt
-    energy[E_CONTACT] += 0.5 * ma * (v[ia] - va_new) * (va_old + va_new)
-    energy[E_CONTACT] += 0.5 * mb * (v[ib] - vb_new) * (vb_old + vb_new)
-    v[ia] = va_new
-    v[ib] = vb_new
-    return True
-
-
-@njit(cache=True)
-def _merge_elements(k, el_left, el_mat, el_mass, el_vol0, el_vol, el_energy, el_pgas, el_sig_r, el_sig_t, el_q,
-                    el_sc_r, el_sc_t, el_sd_r, el_sd_t, el_dt, el_origin, el_cum, x, v, node_mass, node_fixed, mat,
-                    body_first_el, body_last_el, gauge_state, n_el, n_nodes, energy):
-    """Merge element k with element k+1 (same body), removing their shared node.
-
-    Conserves mass, momentum and gas internal energy exactly; the kinetic
-    energy of the removed node's relative motion and any stored elastic energy
-    lost by averaging the two strains are booked in the ledger (E_MERGE).
-    """
-    j = k + 1
-    n = el_left[j]  # the shared node
-    m = el_mat[k]
-    # stored elastic energy before (elastic consolidation only; DP stresses are averaged)
-    stored_before = 0.0
-    stored_after = 0.0
-    if mat[m, M_TYPE] == TYPE_GRANULAR and mat[m, M_CONSOLIDATION] == 0.0:
-        ratio = mat[m, M_CRIT_RATIO]
-        kappa = mat[m, M_KAPPA]
-        stored_before = (consolidation_energy(el_vol[k], el_vol0[k] * ratio, kappa)
-                         + consolidation_energy(el_vol[j], el_vol0[j] * ratio, kappa))
-        stored_after = consolidation_energy(el_vol[k] + el_vol[j], (el_vol0[k] + el_vol0[j]) * ratio, kappa)
-    mass_k = el_mass[k]
-    mass_j = el_mass[j]
-    wk = el_vol[k] / (el_vol[k] + el_vol[j])
-    wj = 1.0 - wk
-    mass = el_mass[k] + el_mass[j]
-    el_energy[k] = (el_mass[k] * el_energy[k] + el_mass[j] * el_energy[j]) / mass
-    el_mass[k] = mass
-    el_vol0[k] += el_vol0[j]
-    el_vol[k] += el_vol[j]
-    if mat[m, M_TYPE] == TYPE_GAS:
-        el_pgas[k] = (mat[m, M_GAMMA] - 1.0) * mass / el_vol[k] * el_energy[k]
-    for arr in (el_sig_r, el_sig_t, el_q, el_sc_r, el_sc_t, el_sd_r, el_sd_t):
-        arr[k] = wk * arr[k] + wj * arr[j]
-    el_dt[k] = el_dt[k] + el_dt[j]
-    # the shared node's mass and momentum go to its neighbours so that, with
-    # half-element lumping, each node keeps half of each adjacent element:
-    # node a gains half of element j, node b half of element k
-    ia = n - 1
-    ib = n + 1
-    share_a = mass_j / (mass_k + mass_j)
-    ma_new = node_mass[ia] + share_a * node_mass[n]
-    mb_new = node_mass[ib] + (1.0 - share_a) * node_mass[n]
-    ke_before = 0.5 * (node_mass[ia] * v[ia] ** 2 + node_mass[n] * v[n] ** 2 + node_mass[ib] * v[ib] ** 2)
-    va_new = (node_mass[ia] * v[ia] + share_a * node_mass[n] * v[n]) / ma_new
-    vb_new = (node_mass[ib] * v[ib] + (1.0 - share_a) * node_mass[n] * v[n]) / mb_new
-    node_mass[ia] = ma_new
-    node_mass[ib] = mb_new
-    v[ia] = va_new
-    v[ib] = vb_new
-    ke_after = 0.5 * (ma_new * va_new * va_new + mb_new * vb_new * vb_new)
-    energy[E_MERGE] += (ke_before - ke_after) + (stored_before - stored_after)
-    # close the gaps: elements after j shift down by one, nodes after n by one
-    for kk in range(j, n_el - 1):
-        el_left[kk] = el_left[kk + 1] - 1
-        el_mat[kk] = el_mat[kk + 1]
-        el_origin[kk] = el_origin[kk + 1]
-        el_cum[kk] = el_cum[kk + 1]
-        for arr in (el_mass, el_vol0, el_vol, el_energy, el_pgas, el_sig_r, el_sig_t, el_q, el_sc_r, el_sc_t,
-                    el_sd_r, el_sd_t, el_dt):
-            arr[kk] = arr[kk + 1]
-    el_origin[n_el - 1] = el_origin[n_el]
-    el_cum[n_el - 1] = el_cum[n_el]
-    for i in range(n, n_nodes - 1):
-        x[i] = x[i + 1]
-        v[i] = v[i + 1]
-        node_mass[i] = node_mass[i + 1]
-        node_fixed[i] = node_fixed[i + 1]
-    for b in range(body_first_el.shape[0]):
-        if body_first_el[b] > k:
-            body_first_el[b] -= 1
-        if body_last_el[b] >= j:
-            body_last_el[b] -= 1
-    for g in range(gauge_state.shape[1]):
-        if gauge_state[G_CURSOR, g] > k:
-            gauge_state[G_CURSOR, g] -= 1
-
-
-@njit(cache=True)
-def _sand_gauge_lookup(r_g, x, el_left, k_first, k_last, cursor):
-    """Element of a body containing radius r_g (searching from a cursor), or -1."""
-    if r_g < x[el_left[k_first]] or r_g > x[el_left[k_last] + 1]:
-        return -1
-    k = min(max(cursor, k_first), k_last)
-    while k > k_first and x[el_left[k]] > r_g:
-        k -= 1
-    while k < k_last and x[el_left[k] + 1] < r_g:
-        k += 1
-    return k
-
-
-@njit(cache=True)
-def _predicted_viscous_step(dt, cfl, x, v, acc, el_left, el_mat, el_mass, el_vol0, el_vol, mat, n_el):
+def _predicted_viscous_step(dt, cfl, nodes, elements, materials, acc, n_el):
     """Shorten ``dt`` where the coming step will itself create a fast compression.
 
     The stable step of each element is computed from its current rates, but a
@@ -505,13 +387,15 @@ def _predicted_viscous_step(dt, cfl, x, v, acc, el_left, el_mat, el_mass, el_vol
     raise the compression rate by orders of magnitude within one step, and
     the Bagnold viscous limit (∝ 1/rate) then fails.  For granular elements
     whose compression grows over the step, the rate predicted at the end of
-    the step, |Δv + Δt Δa|/Δr, enters the viscous limit instead.
+    the step, |Δv + Δt Δa|/Δr, enters the step formula instead.
     """
+    x = nodes.x
+    v = nodes.v
     for k in range(n_el):
-        m = el_mat[k]
-        if mat[m, M_TYPE] != TYPE_GRANULAR:
+        m = elements.mat[k]
+        if materials[m, M_TYPE] != TYPE_GRANULAR:
             continue
-        a = el_left[k]
+        a = elements.left[k]
         b = a + 1
         dv = v[b] - v[a]
         dv_pred = dv + dt * (acc[b] - acc[a])
@@ -520,21 +404,117 @@ def _predicted_viscous_step(dt, cfl, x, v, acc, el_left, el_mat, el_mass, el_vol
         if dv_pred >= 0.0 or dv_pred >= 1.25 * min(dv, 0.0):
             continue
         thickness = x[b] - x[a]
-        vol = el_vol[k]
+        vol = elements.vol[k]
         rate = -dv_pred / thickness
-        g = _bagnold_g(mat, m, vol, el_vol0[k])
-        kk = 2.0 * mat[m, M_ALPHA] / 3.0 + mat[m, M_BETA]
-        rho_mix = el_mass[k] / vol
-        visc_a = (4.0 / 3.0) * g * kk * kk * rate / (rho_mix * thickness)
-        c2 = mat[m, M_KAPPA] / rho_mix
-        step = cfl * thickness / (visc_a + math.sqrt(visc_a * visc_a + c2))
+        g = _element_g(materials, m, vol, elements.vol0[k])
+        rho_mix = elements.mass[k] / vol
+        visc_a = bagnold_tangent(g, materials[m, M_ALPHA], materials[m, M_BETA], rate) / (rho_mix * thickness)
+        c2 = materials[m, M_KAPPA] / rho_mix
+        step = stable_step(cfl * thickness, visc_a, c2)
         if step < dt:
             dt = step
     return dt
 
 
 @njit(cache=True)
-def _onset_viscosity(v_star, x, el_left, el_mat, el_vol0, el_vol, el_mu, mat, n_el, all_elements):
+def _coming_accelerations(nodes, elements, bodies, acc, n_nodes):
+    """Accelerations the coming step will see; touching contact pairs move together."""
+    force = nodes.force
+    for i in range(n_nodes):
+        acc[i] = 0.0 if nodes.fixed[i] else force[i] * nodes.inv_mass[i]
+    for bdy in range(bodies.first_el.shape[0] - 1):
+        ia, ib = _interface_nodes(bdy, elements, bodies)
+        if nodes.x[ib] <= nodes.x[ia] and acc[ia] > acc[ib]:
+            acc[ia] = (force[ia] + force[ib]) / (nodes.mass[ia] + nodes.mass[ib])
+            acc[ib] = acc[ia]
+
+
+@njit(cache=True)
+def step_size(materials, nodes, elements, bodies, work, settings, t, dt_prev, n_el, n_bins):
+    """The global step: CFL × min_j Δt_j (the step formula, module docstring), growth-limited.
+
+    Explicit Bagnold runs also honour the predicted viscous limit
+    (:func:`_predicted_viscous_step`).  Returns (status, dt): ``STATUS_RUNNING``
+    or the reason to stop (collapsed step, NaN, full output buffer).
+    """
+    cfl = settings[S_CFL]
+    dt = settings[S_DT_MAX]
+    for k in range(n_el):
+        if elements.dt[k] < dt:
+            dt = elements.dt[k]
+    dt *= cfl
+    if not _implicit_on(settings, bodies):
+        _coming_accelerations(nodes, elements, bodies, work.acc, n_el + bodies.first_el.shape[0])
+        dt = _predicted_viscous_step(dt, cfl, nodes, elements, materials, work.acc, n_el)
+    if dt_prev > 0.0:
+        if dt > settings[S_DT_GROWTH] * dt_prev:
+            dt = settings[S_DT_GROWTH] * dt_prev
+    elif dt > settings[S_DT_FIRST]:
+        dt = settings[S_DT_FIRST]
+    if not (dt >= settings[S_DT_MIN]):
+        return (STATUS_DT_COLLAPSE if dt == dt else STATUS_NAN), dt
+    t_end = settings[S_T_END]
+    if t + dt > t_end:
+        dt = t_end - t
+    if int((t + dt) / settings[S_T_BIN]) >= n_bins:
+        return STATUS_BUFFER_FULL, dt
+    return STATUS_RUNNING, dt
+
+
+@njit(cache=True, inline="always")
+def _limits_reached(settings, t, steps):
+    """``STATUS_TIME_LIMIT`` at t_end, ``STATUS_STEP_LIMIT`` at max_steps, else ``STATUS_RUNNING``."""
+    if t >= settings[S_T_END]:
+        return STATUS_TIME_LIMIT
+    if steps >= settings[S_MAX_STEPS]:
+        return STATUS_STEP_LIMIT
+    return STATUS_RUNNING
+
+
+# =============================================================================
+# 2. momentum
+# =============================================================================
+
+
+@njit(cache=True)
+def update_momentum(nodes, elements, bodies, work, settings, dt_avg, n_nodes):
+    """Central-difference momentum update v^{n+1/2} = v^{n-1/2} + Δt_avg F/m (fixed nodes stay at rest).
+
+    First keeps the velocities the later stages need from before the update:
+    all of them for the implicit Bagnold work, the contact pairs' for their
+    dissipation, and the wall node's for the wall contact's.
+    """
+    v = nodes.v
+    if _implicit_on(settings, bodies):
+        for i in range(n_nodes):
+            work.v_old[i] = v[i]
+    wall_node = int(settings[S_WALL_NODE])
+    work.wall_v_old[0] = v[wall_node] if wall_node >= 0 else 0.0
+    for bdy in range(bodies.first_el.shape[0] - 1):
+        ia, ib = _interface_nodes(bdy, elements, bodies)
+        work.contact_v_old[2 * bdy] = v[ia]
+        work.contact_v_old[2 * bdy + 1] = v[ib]
+    for i in range(n_nodes):
+        if nodes.fixed[i]:
+            v[i] = 0.0
+        else:
+            v[i] += dt_avg * nodes.force[i] * nodes.inv_mass[i]
+
+
+@njit(cache=True)
+def move_nodes(nodes, dt, n_nodes):
+    """Positions x^{n+1} = x^n + Δt v^{n+1/2}."""
+    for i in range(n_nodes):
+        nodes.x[i] += dt * nodes.v[i]
+
+
+# =============================================================================
+# 3. the implicit Bagnold stress (planar, one body) with the wall's hold and release
+# =============================================================================
+
+
+@njit(cache=True)
+def _onset_viscosity(v_star, nodes, elements, materials, n_el, all_elements):
     """Give elements that start compressing in this step their Bagnold viscosity now.
 
     The implicit update uses each element's secant viscosity from the last
@@ -545,26 +525,27 @@ def _onset_viscosity(v_star, x, el_left, el_mat, el_vol0, el_vol, el_mu, mat, n_
     With ``all_elements`` every element's μ is re-evaluated at the rates of
     ``v_star`` (a Picard iteration after a first solve).
     """
+    x = nodes.x
+    mu = elements.mu
     for k in range(n_el):
-        if el_mu[k] > 0.0 and not all_elements:
+        if mu[k] > 0.0 and not all_elements:
             continue
-        m = el_mat[k]
-        if mat[m, M_TYPE] != TYPE_GRANULAR:
+        m = elements.mat[k]
+        if materials[m, M_TYPE] != TYPE_GRANULAR:
             continue
-        a = el_left[k]
+        a = elements.left[k]
         dv = v_star[a + 1] - v_star[a]
         if dv >= 0.0:
             if all_elements:
-                el_mu[k] = 0.0
+                mu[k] = 0.0
             continue
         rate = dv / (x[a + 1] - x[a])
-        kk = 2.0 * mat[m, M_ALPHA] / 3.0 + mat[m, M_BETA]
-        el_mu[k] = (2.0 / 3.0) * _bagnold_g(mat, m, el_vol[k], el_vol0[k]) * kk * kk * (-rate)
+        g = _element_g(materials, m, elements.vol[k], elements.vol0[k])
+        mu[k] = bagnold_secant_viscosity(g, materials[m, M_ALPHA], materials[m, M_BETA], rate)
 
 
 @njit(cache=True)
-def _implicit_bagnold_velocities(v, v_star, node_mass, node_fixed, el_mu, x, n_el, dt_avg, held_node, held_v,
-                                 tri_c, tri_d):
+def _implicit_bagnold_velocities(nodes, mu, work, n_el, dt_avg, held_node, held_v):
     """Velocities with the Bagnold stress implicit: m (v - v*)/Δt = Σ ±μ (v_b - v_a)/h (planar, one body).
 
     μ is each element's secant viscosity σ_r/ε̇_r from the last rates, so the
@@ -574,6 +555,11 @@ def _implicit_bagnold_velocities(v, v_star, node_mass, node_fixed, el_mu, x, n_e
     Δt <= ρ h²/(2 μ_t).  Fixed nodes and ``held_node`` are Dirichlet nodes.
     Solved with the Thomas algorithm.
     """
+    x = nodes.x
+    v = nodes.v
+    v_star = work.v_star
+    tri_c = work.tri_c
+    tri_d = work.tri_d
     n = n_el + 1
     inv_dt = 1.0 / dt_avg
     # forward sweep over rows i = 0..n-1; row i: -c_{i-1} v_{i-1} + (m/Δt + c_{i-1} + c_i) v_i - c_i v_{i+1} = m v*/Δt
@@ -581,18 +567,18 @@ def _implicit_bagnold_velocities(v, v_star, node_mass, node_fixed, el_mu, x, n_e
     for i in range(n):
         c_left = c_right
         c_right = 0.0
-        if i < n - 1 and el_mu[i] != 0.0:
-            c_right = el_mu[i] / (x[i + 1] - x[i])
-        if node_fixed[i] or i == held_node:
+        if i < n - 1 and mu[i] != 0.0:
+            c_right = mu[i] / (x[i + 1] - x[i])
+        if nodes.fixed[i] or i == held_node:
             diag = 1.0
             lower = 0.0
             upper = 0.0
-            rhs = 0.0 if node_fixed[i] else held_v
+            rhs = 0.0 if nodes.fixed[i] else held_v
         else:
-            diag = node_mass[i] * inv_dt + c_left + c_right
+            diag = nodes.mass[i] * inv_dt + c_left + c_right
             lower = -c_left
             upper = -c_right
-            rhs = node_mass[i] * v_star[i] * inv_dt
+            rhs = nodes.mass[i] * v_star[i] * inv_dt
         if i > 0:
             inv = 1.0 / (diag - lower * tri_c[i - 1])
             tri_c[i] = upper * inv
@@ -607,379 +593,817 @@ def _implicit_bagnold_velocities(v, v_star, node_mass, node_fixed, el_mu, x, n_e
 
 
 @njit(cache=True)
-def advance(
-    x, v, node_mass, node_fixed, force,
-    el_left, el_mat, el_mass, el_vol0, el_vol, el_energy, el_pgas,
-    el_sig_r, el_sig_t, el_q, el_sc_r, el_sc_t, el_sd_r, el_sd_t, el_mu, el_dt, el_origin, el_cum,
-    mat, body_first_el, body_last_el, wall_node,
-    settings, clock, energy,
-    slug_record, wall_bins,
-    gauge_r, gauge_body, gauge_state, gauge_bins,
-    front_bins, snap_t, snap_rho, snap_v, snap_x, snap_count,
-):
-    """Advance the solution until a stop criterion, the time limit or a full buffer.
+def implicit_bagnold(materials, nodes, elements, work, settings, dt, dt_avg, n_el):
+    """The Bagnold stress (Eqs. 3.15-3.21) implicit in the velocity update, with the wall's hold and release.
 
-    Bins: bin k covers [k t_bin, (k+1) t_bin).  ``wall_bins[0, k]`` holds the
-    wall impulse; ``gauge_bins[3 g + 0/1/2, k]`` hold ∫p_s dt, ∫p_d dt and the
-    mass flux ∫ρ v dt through the gauge; ``front_bins[f, k]`` the fronts at
-    the end of bin k.  Returns a status code (module constants).
+    The explicit update of :func:`update_momentum` is the predictor v*; the
+    solve of :func:`_implicit_bagnold_velocities` adds the viscous forces.  A
+    node that rests on the wall is solved as held straight away (one solve
+    instead of two); a node that would pass the wall is solved again with
+    the velocity that stops it there, and released (solved free) if the wall
+    would have to pull.  A held node's velocity is expressed as the
+    unconstrained velocity it would have had, so that :func:`apply_contacts`
+    books the wall impulse from it.
+    """
+    v = nodes.v
+    x = nodes.x
+    mu = elements.mu
+    for i in range(n_el + 1):
+        work.v_star[i] = v[i]
+    _onset_viscosity(work.v_star, nodes, elements, materials, n_el, False)
+    wall_node = int(settings[S_WALL_NODE])
+    wall_x = settings[S_WALL_X]
+    held = wall_node >= 0 and x[wall_node] >= wall_x and work.v_star[wall_node] > 0.0
+    if not held:
+        _implicit_bagnold_velocities(nodes, mu, work, n_el, dt_avg, -1, 0.0)
+    if wall_node >= 0 and (held or x[wall_node] + dt * v[wall_node] > wall_x):
+        # the wall holds the node: solve again with its velocity prescribed,
+        # the wall impulse is the residual of that node's momentum balance
+        v_held = (wall_x - x[wall_node]) / dt
+        _implicit_bagnold_velocities(nodes, mu, work, n_el, dt_avg, wall_node, v_held)
+        c_w = mu[wall_node - 1] / (x[wall_node] - x[wall_node - 1])
+        reaction = (nodes.mass[wall_node] * (v_held - work.v_star[wall_node]) / dt_avg
+                    - c_w * (v[wall_node - 1] - v_held))
+        if reaction > 0.0:
+            # the wall would pull: the node leaves, solve it free
+            _implicit_bagnold_velocities(nodes, mu, work, n_el, dt_avg, -1, 0.0)
+        else:
+            v[wall_node] = v_held - reaction * dt_avg / nodes.mass[wall_node]
+
+
+@njit(cache=True)
+def book_implicit_bagnold_work(nodes, elements, work, ledger, dt_avg, n_el):
+    """Energy the implicit viscous forces removed in this step (Eq. 3.21's dissipation).
+
+    Their work with the step-mean velocities, so that it matches the kinetic
+    energy change of the velocity update exactly.
+    """
+    x = nodes.x
+    v = nodes.v
+    v_old = work.v_old
+    for k in range(n_el):
+        if elements.mu[k] != 0.0:
+            a = elements.left[k]
+            dv_new = v[a + 1] - v[a]
+            dv_old = v_old[a + 1] - v_old[a]
+            ledger[E_BAGNOLD] += elements.mu[k] / (x[a + 1] - x[a]) * dv_new * 0.5 * (dv_old + dv_new) * dt_avg
+
+
+# =============================================================================
+# 4. contacts
+# =============================================================================
+
+
+@njit(cache=True)
+def _apply_pair_contact(ia, ib, nodes, dt, va_old, vb_old, ledger):
+    """Kinematic, momentum-conserving, compression-only contact of node ia (inside) and ib (outside).
+
+    The energy a contact removes is its impulse times the step-averaged
+    velocity, J (v_old + v_new)/2 per node: zero for nodes resting in contact,
+    ½ m v² for a node arrested from speed v.
+    """
+    x = nodes.x
+    v = nodes.v
+    gap = x[ib] - x[ia]
+    if x[ia] + dt * v[ia] <= x[ib] + dt * v[ib]:
+        return False
+    ma = nodes.mass[ia]
+    mb = nodes.mass[ib]
+    momentum = ma * v[ia] + mb * v[ib]
+    vb_new = (momentum - ma * gap / dt) / (ma + mb)
+    va_new = vb_new + gap / dt
+    ledger[E_CONTACT] += 0.5 * ma * (v[ia] - va_new) * (va_old + va_new)
+    ledger[E_CONTACT] += 0.5 * mb * (v[ib] - vb_new) * (vb_old + vb_new)
+    v[ia] = va_new
+    v[ib] = vb_new
+    return True
+
+
+@njit(cache=True)
+def _apply_wall_contact(nodes, records, work, ledger, settings, t, dt):
+    """Kinematic contact of the wall node with the rigid wall at ``S_WALL_X``.
+
+    A node that would pass the wall within the step gets the velocity that
+    stops it there; its impulse goes to the wall record and the wall bins,
+    the kinetic energy removed to the ledger.  The first arrest is kept
+    apart: the scene spreads it over time afterwards (the first node
+    carries the momentum of half an element).
+    """
+    wall_node = int(settings[S_WALL_NODE])
+    x = nodes.x
+    v = nodes.v
+    wall_x = settings[S_WALL_X]
+    if x[wall_node] + dt * v[wall_node] <= wall_x:
+        return
+    wall = records.wall
+    v_new = (wall_x - x[wall_node]) / dt
+    impulse = nodes.mass[wall_node] * (v[wall_node] - v_new)
+    ledger[E_CONTACT] += 0.5 * impulse * (work.wall_v_old[0] + v_new)
+    v[wall_node] = v_new
+    if wall[W_FIRST_ARREST_T] < 0.0:
+        wall[W_FIRST_ARREST_T] = t
+        wall[W_FIRST_ARREST_IMPULSE] = impulse
+    else:
+        _deposit(records.wall_bins, 0, t, t + dt, settings[S_T_BIN], impulse / dt)
+    wall[W_IMPULSE] += impulse
+    if impulse > 0.0:
+        wall[W_LEAVE_T] = t + dt  # the last time the wall was pushed
+
+
+@njit(cache=True)
+def apply_contacts(nodes, elements, bodies, records, work, ledger, settings, t, dt):
+    """Kinematic momentum-conserving contacts: body interfaces, then the rigid wall (module docstring)."""
+    for bdy in range(bodies.first_el.shape[0] - 1):
+        ia, ib = _interface_nodes(bdy, elements, bodies)
+        _apply_pair_contact(ia, ib, nodes, dt, work.contact_v_old[2 * bdy], work.contact_v_old[2 * bdy + 1], ledger)
+    if settings[S_WALL_NODE] >= 0.0:
+        _apply_wall_contact(nodes, records, work, ledger, settings, t, dt)
+
+
+# =============================================================================
+# 5. the element update (constitutive), one function per material type
+# =============================================================================
+
+
+@njit(cache=True, inline="always")
+def _in_free_flight(materials, elements, k, m, vol):
+    """A loose elastic-consolidation sand element that carried no stress, viscosity or q in the last step."""
+    return (materials[m, M_TYPE] == TYPE_GRANULAR and materials[m, M_CONSOLIDATION] == 0.0
+            and vol >= elements.vol0[k] * materials[m, M_CRIT_RATIO] and elements.mu[k] == 0.0
+            and elements.sig_dynamic_r[k] == 0.0 and elements.q[k] == 0.0)
+
+
+@njit(cache=True)
+def _update_gas(materials, elements, k, m, vol, kin):
+    """Ideal gas, Eqs. 5.1-5.2: the time-centred energy update, pressure and stress -(p_gas - p_a).
+
+    The viscous heating uses the q that acted in this step's momentum update
+    (compatible with the kinetic energy it removed); a q from a different
+    time level leaves the Noh plateau 6 % low.  An element that has turned to
+    expand gets no q work: a lagged q pushing it open would otherwise drain a
+    rarefied gas below zero energy.  Returns (status, c², a_visc, q).
+    """
+    vol_mid, dv = kin[0], kin[4]
+    gamma = materials[m, M_GAMMA]
+    q_lin = materials[m, M_Q_LINEAR]
+    q_quad = materials[m, M_Q_QUADRATIC]
+    mass = elements.mass[k]
+    e_old = elements.energy[k]
+    q = 0.0
+    if dv < 0.0:
+        q = _artificial_viscosity(mass / vol_mid, math.sqrt(gas_sound_speed_squared(e_old, gamma)), dv, q_lin, q_quad)
+    q_work = elements.q[k] if vol - elements.vol[k] < 0.0 else 0.0
+    e_new = gas_energy_update(e_old, elements.p_gas[k], q_work, elements.vol[k], vol, mass, gamma)
+    if not (e_new >= 0.0):
+        return (STATUS_NAN if e_new != e_new else STATUS_NEGATIVE_ENERGY), 0.0, 0.0, q
+    p_new = gas_pressure(mass / vol, e_new, gamma)
+    elements.energy[k] = e_new
+    elements.p_gas[k] = p_new
+    sig = -(p_new - materials[m, M_P_AMBIENT])
+    elements.sig_r[k] = sig
+    elements.sig_t[k] = sig
+    c2 = gas_sound_speed_squared(e_new, gamma)
+    visc_a = _viscous_speed(math.sqrt(c2), dv, q_lin, q_quad) if dv < 0.0 else 0.0
+    return STATUS_RUNNING, c2, visc_a, q
+
+
+@njit(cache=True)
+def _dynamic_stress(materials, elements, ledger, k, m, vol, kin, dt, implicit):
+    """Bagnold dynamic stress, Eqs. 3.13-3.21, at the mid-step rates; books the dissipation of the last one.
+
+    The dissipation is the work of the dynamic stresses actually applied
+    during this step (computed from the previous rates), so the ledger
+    measures the discrete system, not an idealisation of it; the implicit
+    update books its own (:func:`book_implicit_bagnold_work`).  Sets the
+    secant viscosity σ_r/ε̇_r for the implicit update.  Returns (σ_r, σ_t, tangent).
+    """
+    vol_mid, d_kk, d_t, d_r = kin[0], kin[1], kin[2], kin[3]
+    if not implicit:
+        ledger[E_BAGNOLD] += (elements.sig_dynamic_r[k] * d_r + 2.0 * elements.sig_dynamic_t[k] * d_t) * vol_mid * dt
+    ledger[E_VISCOSITY_SAND] += -elements.q[k] * d_kk * vol_mid * dt
+    sig_r = 0.0
+    sig_t = 0.0
+    tangent = 0.0
+    alpha = materials[m, M_ALPHA]
+    beta = materials[m, M_BETA]
+    if bagnold_flow_rate(d_r, d_t, d_kk, alpha, beta) > 0.0:
+        g = _element_g(materials, m, vol, elements.vol0[k])
+        sig_r, sig_t, power, tangent = bagnold_stress(d_r, d_t, g, alpha, beta)
+    elements.sig_dynamic_r[k] = sig_r
+    elements.sig_dynamic_t[k] = sig_t
+    elements.mu[k] = sig_r / d_r if (d_r < 0.0 and sig_r < 0.0) else 0.0
+    return sig_r, sig_t, tangent
+
+
+@njit(cache=True)
+def _consolidation(materials, elements, ledger, k, m, vol, kin, dt):
+    """Consolidation stress (elastic Eq. 3.23, or Drucker-Prager App. B1) and the wave modulus for the step.
+
+    The elastic limit is kept for an element that could reconsolidate within
+    the step: an element just expanded past ρ̄_crit has no stiffness, and if
+    the step then jumped, the next recompression would overshoot deep into
+    the κ branch.  Returns (σ_r, σ_t, modulus or 0, active) with ``active``
+    when the element is consolidated beyond round-off-level strain.
+    """
+    vol_mid, d_kk, d_t, d_r = kin[0], kin[1], kin[2], kin[3]
+    vol_crit = elements.vol0[k] * materials[m, M_CRIT_RATIO]
+    consolidated = vol < vol_crit
+    near = (not consolidated) and (vol - vol_crit < -2.0 * d_kk * vol * dt)
+    sig_r = 0.0
+    sig_t = 0.0
+    active = False
+    modulus = 0.0
+    if materials[m, M_CONSOLIDATION] == 0.0:
+        if consolidated:
+            sig_r = consolidation_stress(vol, vol_crit, materials[m, M_KAPPA])
+            sig_t = sig_r
+            active = vol < (1.0 - 1e-6) * vol_crit
+        if consolidated or near:
+            modulus = materials[m, M_KAPPA]
+    else:
+        if consolidated:
+            sig_r, sig_t, work = dp_update(
+                d_r, d_t, dt, elements.sig_consolidation_r[k], elements.sig_consolidation_t[k], materials[m, M_DP_E],
+                materials[m, M_DP_NU], materials[m, M_DP_SIGMA0], materials[m, M_DP_FRICTION],
+                materials[m, M_DP_EPS0], materials[m, M_DP_M],
+            )
+            ledger[E_PLASTIC] += work * vol_mid
+            active = True
+        elements.sig_consolidation_r[k] = sig_r
+        elements.sig_consolidation_t[k] = sig_t
+        if consolidated or near:
+            modulus = materials[m, M_DP_MODULUS]
+    return sig_r, sig_t, modulus, active, consolidated
+
+
+@njit(cache=True)
+def _update_granular(materials, elements, ledger, k, m, vol, kin, dt, implicit, implicit_now):
+    """Granular sand, Eq. 3.22: Bagnold dynamic stress plus consolidation stress, q and the step terms.
+
+    Returns (active, c², a_visc, q).  With ``implicit_now`` the Bagnold
+    tangent leaves the step formula (the implicit update is stable without it).
+    """
+    thickness, dv = kin[5], kin[4]
+    rho_mix = elements.mass[k] / vol
+    sig_r, sig_t, tangent = _dynamic_stress(materials, elements, ledger, k, m, vol, kin, dt, implicit)
+    sc_r, sc_t, modulus, active, consolidated = _consolidation(materials, elements, ledger, k, m, vol, kin, dt)
+    if consolidated:
+        sig_r += sc_r
+        sig_t += sc_t
+    c2 = modulus / rho_mix if modulus != 0.0 else 0.0
+    q_lin = materials[m, M_Q_LINEAR]
+    q_quad = materials[m, M_Q_QUADRATIC]
+    q = 0.0
+    visc_a = 0.0
+    if dv < 0.0 and (q_lin > 0.0 or q_quad > 0.0):
+        q = _artificial_viscosity(rho_mix, math.sqrt(c2), dv, q_lin, q_quad)
+        visc_a = _viscous_speed(math.sqrt(c2), dv, q_lin, q_quad)
+    elements.sig_r[k] = sig_r
+    elements.sig_t[k] = sig_t
+    if not implicit_now:
+        visc_a += tangent / (rho_mix * thickness)
+    return active, c2, visc_a, q
+
+
+@njit(cache=True, inline="always")
+def _element_step(thickness, visc_a, c2, rate, limit):
+    """One element's stable step: the step formula, then at most ``limit`` volume change."""
+    step = stable_step(thickness, visc_a, c2) if (visc_a > 0.0 or c2 > 0.0) else 1e300
+    if rate * step > limit:
+        step = limit / rate
+    return step
+
+
+@njit(cache=True)
+def update_elements(materials, nodes, elements, ledger, settings, dt, implicit, implicit_now, n_el):
+    """Strain rates (compatible spherical discretisation), constitutive update and stable step of every element.
+
+    Each material type has its own update (:func:`_update_gas`,
+    :func:`_update_granular`).  Returns (status, any_active): whether some
+    granular element is consolidated and so still stores elastic energy
+    (the slug's stop test).
     """
     spherical = settings[S_SPHERICAL] != 0.0
-    cfl = settings[S_CFL]
-    growth = settings[S_DT_GROWTH]
     volume_limit = settings[S_VOLUME_LIMIT]
-    t_end = settings[S_T_END]
-    dt_min = settings[S_DT_MIN]
-    dt_max = settings[S_DT_MAX]
-    stop_mode = int(settings[S_STOP_MODE])
-    t_bin = settings[S_T_BIN]
-    max_steps = settings[S_MAX_STEPS]
-    snap_every = int(settings[S_SNAP_EVERY])
-    wall_x = settings[S_WALL_X]
-    p_gauge_ambient = settings[S_P_AMBIENT_GAUGE]
-    n_bins = front_bins.shape[1]
-    n_bodies = body_first_el.shape[0]
-    n_gauges = gauge_r.shape[0]
-    n_el = int(clock[C_N_ELEMENTS])
-    n_nodes = n_el + n_bodies
-    implicit = settings[S_IMPLICIT_BAGNOLD] != 0.0 and not spherical and n_bodies == 1
     skip_free_flight = settings[S_SKIP_FREE_FLIGHT] != 0.0
-    v_star = np.zeros(n_nodes)
-    v_old = np.zeros(n_nodes)
-    inv_mass = 1.0 / node_mass  # refreshed after merges
-    acc = np.zeros(n_nodes)
-    tri_c = np.zeros(n_nodes)
-    tri_d = np.zeros(n_nodes)
-    merge_dt = settings[S_MERGE_DT]
-    n_merges = clock[C_N_MERGES]
-    contact_v_old = np.zeros(2 * max(n_bodies - 1, 1))
+    x = nodes.x
+    v = nodes.v
+    any_active = False
+    for k in range(n_el):
+        a = elements.left[k]
+        xa = x[a]
+        xb = x[a + 1]
+        va = v[a]
+        vb = v[a + 1]
+        thickness = xb - xa
+        if not (thickness > 0.0):
+            return (STATUS_NAN if thickness != thickness else STATUS_INVERTED), any_active
+        vol = _element_volume(xa, xb, spherical)
+        m = elements.mat[k]
+        if skip_free_flight and not spherical and va <= vb and _in_free_flight(materials, elements, k, m, vol):
+            # loose, not compressing, and no stress applied in the last step:
+            # no stress, no dissipation and no stiffness to check
+            elements.sig_r[k] = 0.0
+            elements.sig_t[k] = 0.0
+            elements.sig_dynamic_t[k] = 0.0
+            elements.vol[k] = vol
+            elements.dt[k] = volume_limit * thickness / (vb - va) if vb > va else 1e300
+            continue
+        vol_mid, d_kk, d_t, d_r = _mid_step_rates(xa, xb, va, vb, dt, spherical)
+        kin = (vol_mid, d_kk, d_t, d_r, vb - va, thickness)
+        limit = volume_limit
+        if materials[m, M_TYPE] == TYPE_GAS:
+            status, c2, visc_a, q = _update_gas(materials, elements, k, m, vol, kin)
+            if status != STATUS_RUNNING:
+                return status, any_active
+        else:
+            active, c2, visc_a, q = _update_granular(materials, elements, ledger, k, m, vol, kin, dt, implicit,
+                                                     implicit_now)
+            any_active = any_active or active
+            if c2 > 0.0:
+                # consolidated (or about to be): the elastic branch is stiff, so
+                # a compression is resolved over several steps
+                limit = 0.1 * volume_limit
+        elements.q[k] = q
+        elements.vol[k] = vol
+        elements.dt[k] = _element_step(thickness, visc_a, c2, abs(d_kk), limit)
+    return STATUS_RUNNING, any_active
 
+
+# =============================================================================
+# 6. merging
+# =============================================================================
+
+
+@njit(cache=True)
+def _merge_elements(materials, nodes, elements, bodies, gauges, ledger, k, n_el):
+    """Merge element k with element k+1 (same body), removing their shared node.
+
+    Conserves mass, momentum and gas internal energy exactly; the kinetic
+    energy of the removed node's relative motion and any stored elastic energy
+    lost by averaging the two strains are booked in the ledger (E_MERGE).
+    """
+    el = elements
+    j = k + 1
+    n = el.left[j]  # the shared node
+    m = el.mat[k]
+    stored_lost = 0.0
+    if materials[m, M_TYPE] == TYPE_GRANULAR and materials[m, M_CONSOLIDATION] == 0.0:
+        # stored elastic energy before and after (elastic consolidation only; DP stresses are averaged)
+        ratio = materials[m, M_CRIT_RATIO]
+        kappa = materials[m, M_KAPPA]
+        stored_before = (consolidation_energy(el.vol[k], el.vol0[k] * ratio, kappa)
+                         + consolidation_energy(el.vol[j], el.vol0[j] * ratio, kappa))
+        stored_after = consolidation_energy(el.vol[k] + el.vol[j], (el.vol0[k] + el.vol0[j]) * ratio, kappa)
+        stored_lost = stored_before - stored_after
+    mass_k = el.mass[k]
+    mass_j = el.mass[j]
+    wk = el.vol[k] / (el.vol[k] + el.vol[j])
+    wj = 1.0 - wk
+    mass = el.mass[k] + el.mass[j]
+    el.energy[k] = (el.mass[k] * el.energy[k] + el.mass[j] * el.energy[j]) / mass
+    el.mass[k] = mass
+    el.vol0[k] += el.vol0[j]
+    el.vol[k] += el.vol[j]
+    if materials[m, M_TYPE] == TYPE_GAS:
+        el.p_gas[k] = gas_pressure(mass / el.vol[k], el.energy[k], materials[m, M_GAMMA])
+    for arr in (el.sig_r, el.sig_t, el.q, el.sig_consolidation_r, el.sig_consolidation_t, el.sig_dynamic_r,
+                el.sig_dynamic_t):
+        arr[k] = wk * arr[k] + wj * arr[j]
+    el.dt[k] = el.dt[k] + el.dt[j]
+    kinetic_lost = _merge_node(nodes, n, mass_j / (mass_k + mass_j))
+    ledger[E_MERGE] += kinetic_lost + stored_lost
+    _close_gaps(nodes, elements, bodies, gauges, k, n_el)
+
+
+@njit(cache=True)
+def _merge_node(nodes, n, share_a):
+    """Give node n's mass and momentum to its neighbours (``share_a`` to the inner one); return the KE lost.
+
+    With half-element lumping each node keeps half of each adjacent element:
+    the inner node gains half of the outer element, the outer node half of
+    the inner one.
+    """
+    v = nodes.v
+    node_mass = nodes.mass
+    ia = n - 1
+    ib = n + 1
+    ma_new = node_mass[ia] + share_a * node_mass[n]
+    mb_new = node_mass[ib] + (1.0 - share_a) * node_mass[n]
+    ke_before = 0.5 * (node_mass[ia] * v[ia] ** 2 + node_mass[n] * v[n] ** 2 + node_mass[ib] * v[ib] ** 2)
+    va_new = (node_mass[ia] * v[ia] + share_a * node_mass[n] * v[n]) / ma_new
+    vb_new = (node_mass[ib] * v[ib] + (1.0 - share_a) * node_mass[n] * v[n]) / mb_new
+    node_mass[ia] = ma_new
+    node_mass[ib] = mb_new
+    v[ia] = va_new
+    v[ib] = vb_new
+    ke_after = 0.5 * (ma_new * va_new * va_new + mb_new * vb_new * vb_new)
+    return ke_before - ke_after
+
+
+@njit(cache=True)
+def _close_gaps(nodes, elements, bodies, gauges, k, n_el):
+    """After merging k and k+1: elements after k+1 shift down by one, nodes after the shared one by one."""
+    el = elements
+    j = k + 1
+    n = el.left[j]
+    n_nodes = n_el + bodies.first_el.shape[0]
+    for i in range(j, n_el - 1):
+        el.left[i] = el.left[i + 1] - 1
+        el.mat[i] = el.mat[i + 1]
+        el.origin[i] = el.origin[i + 1]
+        el.cumulative_mass[i] = el.cumulative_mass[i + 1]
+        for arr in (el.mass, el.vol0, el.vol, el.energy, el.p_gas, el.sig_r, el.sig_t, el.q, el.sig_consolidation_r,
+                    el.sig_consolidation_t, el.sig_dynamic_r, el.sig_dynamic_t, el.dt):
+            arr[i] = arr[i + 1]
+    el.origin[n_el - 1] = el.origin[n_el]
+    el.cumulative_mass[n_el - 1] = el.cumulative_mass[n_el]
+    for i in range(n, n_nodes - 1):
+        nodes.x[i] = nodes.x[i + 1]
+        nodes.v[i] = nodes.v[i + 1]
+        nodes.mass[i] = nodes.mass[i + 1]
+        nodes.fixed[i] = nodes.fixed[i + 1]
+    for b in range(bodies.first_el.shape[0]):
+        if bodies.first_el[b] > k:
+            bodies.first_el[b] -= 1
+        if bodies.last_el[b] >= j:
+            bodies.last_el[b] -= 1
+    for g in range(gauges.state.shape[1]):
+        if gauges.state[G_CURSOR, g] > k:
+            gauges.state[G_CURSOR, g] -= 1
+
+
+@njit(cache=True)
+def merge_thin_elements(materials, nodes, elements, bodies, gauges, ledger, settings, n_el):
+    """Merge each element whose CFL × stable step fell below ``S_MERGE_DT`` into a neighbour of its body.
+
+    The cure for elements that thin without bound (consolidated sand pressed
+    against expanding gas: Δr ∝ 1/r²).  The element joins its
+    thinner-stepped neighbour in the same body, never leaving fewer than two
+    elements in a body; mass and momentum are conserved
+    (:func:`_merge_elements`).  Returns (n_el, merges).
+    """
+    cfl = settings[S_CFL]
+    merge_dt = settings[S_MERGE_DT]
+    n_bodies = bodies.first_el.shape[0]
+    merges = 0.0
+    k = 0
+    while k < n_el:
+        if cfl * elements.dt[k] < merge_dt:
+            bdy = 0
+            while bodies.last_el[bdy] < k:
+                bdy += 1
+            first = bodies.first_el[bdy]
+            last = bodies.last_el[bdy]
+            if last - first >= 2:
+                if k == last:
+                    inner = k - 1
+                elif k == first:
+                    inner = k
+                else:
+                    inner = k - 1 if elements.dt[k - 1] < elements.dt[k + 1] else k
+                _merge_elements(materials, nodes, elements, bodies, gauges, ledger, inner, n_el)
+                n_el -= 1
+                merges += 1.0
+                n_nodes = n_el + n_bodies
+                nodes.inv_mass[:n_nodes] = 1.0 / nodes.mass[:n_nodes]
+        k += 1
+    return n_el, merges
+
+
+# =============================================================================
+# 7. records: wall arrest, gauges, fronts, snapshots
+# =============================================================================
+
+
+@njit(cache=True)
+def _gauge_element(r_g, x, left, k_first, k_last, cursor):
+    """Element of a body containing radius r_g (searching from a cursor), or -1."""
+    if r_g < x[left[k_first]] or r_g > x[left[k_last] + 1]:
+        return -1
+    k = min(max(cursor, k_first), k_last)
+    while k > k_first and x[left[k]] > r_g:
+        k -= 1
+    while k < k_last and x[left[k] + 1] < r_g:
+        k += 1
+    return k
+
+
+@njit(cache=True)
+def _gauge_sample(materials, nodes, elements, bodies, gauges, settings, gi, n_el):
+    """What gauge ``gi`` sees: (element or -1, first element of its body, mass inside r_g, velocity, p_s).
+
+    p_s = -σ_kk/3 of the material stress (Eq. 5.3; gas: p_gas), less the
+    gauge's ambient pressure; the velocity is interpolated to r_g; the mass
+    inside r_g is Lagrangian (cumulative element mass), so that the mass
+    through a gauge is exact.
+    """
+    x = nodes.x
+    v = nodes.v
+    left = elements.left
+    r_g = gauges.r[gi]
+    bdy = gauges.body[gi]
+    cursor = int(gauges.state[G_CURSOR, gi])
+    if bdy >= 0:
+        k_first = bodies.first_el[bdy]
+        k_last = bodies.last_el[bdy]
+        k = _gauge_element(r_g, x, left, k_first, k_last, cursor)
+    else:
+        # any body (bare charge: detonation products or air, whichever is there)
+        k_first = 0
+        k_last = n_el - 1
+        k = -1
+        for b2 in range(bodies.first_el.shape[0]):
+            k = _gauge_element(r_g, x, left, bodies.first_el[b2], bodies.last_el[b2], cursor)
+            if k >= 0:
+                break
+    if k >= 0:
+        gauges.state[G_CURSOR, gi] = k
+        a = left[k]
+        w = (r_g - x[a]) / (x[a + 1] - x[a])
+        vel = (1.0 - w) * v[a] + w * v[a + 1]
+        rho = elements.mass[k] / elements.vol[k]
+        cum = elements.cumulative_mass
+        m_in = cum[k] - cum[k_first] + rho * (_element_volume(x[a], r_g, settings[S_SPHERICAL] != 0.0))
+        if materials[elements.mat[k], M_TYPE] == TYPE_GAS:
+            p_s = elements.p_gas[k] - settings[S_P_AMBIENT_GAUGE]
+        else:
+            p_s = -(elements.sig_r[k] + 2.0 * elements.sig_t[k]) / 3.0 - settings[S_P_AMBIENT_GAUGE]
+        return k, k_first, m_in, vel, p_s
+    if bdy >= 0 and r_g >= x[left[k_last] + 1]:
+        return k, k_first, elements.cumulative_mass[k_last + 1] - elements.cumulative_mass[k_first], \
+            v[left[k_last] + 1], 0.0
+    if bdy >= 0:
+        return k, k_first, 0.0, v[left[k_first]], 0.0
+    return k, k_first, gauges.state[G_MASS_INSIDE, gi], 0.0, 0.0
+
+
+@njit(cache=True)
+def record_gauges(materials, nodes, elements, bodies, gauges, settings, t_old, dt, n_el):
+    """Eulerian stations: the momentum that crosses r_g in the step is Δm v_g plus p_s Δt (Eqs. 5.3-5.7).
+
+    Δm comes from the Lagrangian mass inside r_g.  The step's p_s, p_d and
+    mass flux are spread over the output bins it covers.  Air gauges: arrival
+    when the overpressure first shows, phase end when it turns negative; sand
+    gauges: arrival of the leading edge, departure of the trailing edge, and
+    I_s summed exactly between them (Eq. 5.5).
+    """
+    spherical = settings[S_SPHERICAL] != 0.0
+    t_bin = settings[S_T_BIN]
+    p_ambient = settings[S_P_AMBIENT_GAUGE]
+    state = gauges.state
+    t = t_old + dt
+    for gi in range(gauges.r.shape[0]):
+        r_g = gauges.r[gi]
+        area = r_g * r_g if spherical else 1.0
+        bdy = gauges.body[gi]
+        k, k_first, m_in, vel, p_s = _gauge_sample(materials, nodes, elements, bodies, gauges, settings, gi, n_el)
+        m_prev = state[G_MASS_INSIDE, gi]
+        crossed = (m_prev - m_in) if m_prev >= 0.0 else 0.0
+        state[G_MASS_INSIDE, gi] = m_in
+        flux = crossed * vel / area  # momentum per area that crossed in this step
+        trailing_passed = bdy >= 0 and r_g < nodes.x[elements.left[k_first]]
+        if k < 0 and crossed == 0.0:
+            if state[G_T_ARRIVAL, gi] >= 0.0 and state[G_T_DEPARTURE, gi] < 0.0 and trailing_passed:
+                state[G_T_DEPARTURE, gi] = t_old
+            continue
+        _deposit(gauges.bins, 3 * gi, t_old, t, t_bin, p_s)
+        _deposit(gauges.bins, 3 * gi + 1, t_old, t, t_bin, p_s + flux / dt)
+        _deposit(gauges.bins, 3 * gi + 2, t_old, t, t_bin, crossed / (area * dt))
+        if k >= 0 and materials[elements.mat[k], M_TYPE] == TYPE_GAS:
+            if state[G_T_ARRIVAL, gi] < 0.0:
+                if p_s > 1e-3 * p_ambient:
+                    state[G_T_ARRIVAL, gi] = t
+            elif state[G_PHASE_DONE, gi] == 0.0 and p_s < 0.0:
+                state[G_PHASE_DONE, gi] = 1.0
+                state[G_T_DEPARTURE, gi] = t
+            if state[G_T_ARRIVAL, gi] >= 0.0 and state[G_PHASE_DONE, gi] == 0.0:
+                state[G_IMPULSE, gi] += p_s * dt + flux
+        elif state[G_T_DEPARTURE, gi] < 0.0:
+            if state[G_T_ARRIVAL, gi] < 0.0:
+                state[G_T_ARRIVAL, gi] = t_old
+            state[G_IMPULSE, gi] += p_s * dt + flux
+            if k < 0 and trailing_passed:
+                state[G_T_DEPARTURE, gi] = t
+
+
+@njit(cache=True)
+def _snapshot(materials, nodes, elements, records, t, n_el):
+    """Profiles at time t on the original elements: relative density (sand, Eq. 3.24) or density (gas)."""
+    s = records.snap_count[0]
+    records.snap_t[s] = t
+    x = nodes.x
+    v = nodes.v
+    for k in range(n_el):
+        m = elements.mat[k]
+        a = elements.left[k]
+        if materials[m, M_TYPE] == TYPE_GRANULAR:
+            shown_density = relative_density(elements.vol[k], elements.vol0[k], materials[m, M_RHO_INIT],
+                                             materials[m, M_RHO_CRIT])
+        else:
+            shown_density = elements.mass[k] / elements.vol[k]
+        # a merged element fills every original element it contains
+        for k0 in range(elements.origin[k], elements.origin[k + 1]):
+            records.snap_rho[s, k0] = shown_density
+            records.snap_v[s, k0] = 0.5 * (v[a] + v[a + 1])
+            records.snap_x[s, k0] = 0.5 * (x[a] + x[a + 1])
+    records.snap_count[0] = s + 1
+
+
+@njit(cache=True)
+def _air_shock_radius(nodes, elements, k_first, k_last):
+    """The air shock: centre of the element of peak gas pressure."""
+    p_best = -1.0
+    r_best = nodes.x[elements.left[k_first]]
+    for k in range(k_first, k_last + 1):
+        if elements.p_gas[k] > p_best:
+            p_best = elements.p_gas[k]
+            r_best = 0.5 * (nodes.x[elements.left[k]] + nodes.x[elements.left[k] + 1])
+    return r_best
+
+
+@njit(cache=True)
+def record_fronts(materials, nodes, elements, bodies, records, settings, t_old, t, n_el):
+    """Fronts (gas edge, trailing and leading edge of the outer body, air shock) at the end of each completed bin,
+    and a snapshot every ``S_SNAP_EVERY`` bins."""
+    t_bin = settings[S_T_BIN]
+    k_old = int(t_old / t_bin)
+    k_new = int(t / t_bin)
+    if k_new <= k_old:
+        return
+    x = nodes.x
+    left = elements.left
+    fronts = records.front_bins
+    snap_every = int(settings[S_SNAP_EVERY])
+    for kb in range(k_old, min(k_new, fronts.shape[1])):
+        fronts[FRONT_GAS, kb] = x[left[bodies.last_el[0]] + 1]
+        if bodies.first_el.shape[0] > 1:
+            first = bodies.first_el[1]
+            last = bodies.last_el[1]
+            fronts[FRONT_TRAILING, kb] = x[left[first]]
+            fronts[FRONT_LEADING, kb] = x[left[last] + 1]
+            if materials[elements.mat[first], M_TYPE] == TYPE_GAS:
+                fronts[FRONT_SHOCK, kb] = _air_shock_radius(nodes, elements, first, last)
+        if snap_every > 0 and (kb + 1) % snap_every == 0 and records.snap_count[0] < records.snap_t.shape[0]:
+            _snapshot(materials, nodes, elements, records, t, n_el)
+
+
+@njit(cache=True)
+def record_step(materials, nodes, elements, bodies, gauges, records, settings, t_old, dt, n_el):
+    """All records of the step from ``t_old`` to ``t_old + dt``: the wall's second-node time, gauges, fronts
+    and snapshots."""
+    t = t_old + dt
+    wall_node = int(settings[S_WALL_NODE])
+    wall = records.wall
+    if wall_node >= 0 and wall[W_SECOND_NODE_T] < 0.0 and wall[W_FIRST_ARREST_T] >= 0.0:
+        v = nodes.v
+        if v[wall_node - 1] <= 0.5 * v[0] or v[wall_node - 1] <= 0.0:
+            wall[W_SECOND_NODE_T] = t
+    record_gauges(materials, nodes, elements, bodies, gauges, settings, t_old, dt, n_el)
+    record_fronts(materials, nodes, elements, bodies, records, settings, t_old, t, n_el)
+
+
+# =============================================================================
+# 8. the stop test and the NaN guard
+# =============================================================================
+
+
+@njit(cache=True)
+def _slug_done(materials, nodes, elements, records, settings, steps, any_active, n_el, n_nodes):
+    """The slug has left the target for good, or has come to rest on it.
+
+    Left: no stored elastic energy and no momentum toward the wall.  The
+    Bagnold stress only dissipates (it drives neighbours to a common
+    velocity), so the momentum toward the wall cannot grow again and the wall
+    is never pushed again.  "No momentum" allows round-off: an element left
+    at rest on the wall exactly at ρ̄_crit keeps its node creeping at ~1e-8
+    m/s forever.  At rest: a slow slug may come to rest on the target instead
+    of leaving it; once its kinetic + stored energy is below ``S_REST_ENERGY``,
+    any further impulse is below sqrt(2 M E) and the pulse is over.
+    """
+    if records.wall[W_FIRST_ARREST_T] < 0.0:
+        return False
+    v = nodes.v
+    if not any_active:
+        p_toward = 0.0
+        for i in range(n_nodes):
+            if v[i] > 0.0:
+                p_toward += nodes.mass[i] * v[i]
+        if p_toward <= settings[S_REST_MOMENTUM]:
+            return True
+    if settings[S_REST_ENERGY] > 0.0 and steps % 64.0 == 0.0:
+        remaining = 0.0
+        for i in range(n_nodes):
+            remaining += 0.5 * nodes.mass[i] * v[i] * v[i]
+        for k in range(n_el):
+            m = elements.mat[k]
+            if materials[m, M_TYPE] == TYPE_GRANULAR:
+                remaining += consolidation_energy(elements.vol[k], elements.vol0[k] * materials[m, M_CRIT_RATIO],
+                                                  materials[m, M_KAPPA])
+        if remaining < settings[S_REST_ENERGY]:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _every_gauge(gauges, row, undone):
+    """Whether no gauge still holds ``undone`` in state row ``row`` (a negative time, or 0 for a flag)."""
+    for gi in range(gauges.r.shape[0]):
+        value = gauges.state[row, gi]
+        if (value < 0.0) if undone < 0.0 else (value == undone):
+            return False
+    return True
+
+
+@njit(cache=True)
+def stop_test(materials, nodes, elements, gauges, records, settings, steps, any_active, n_el, n_nodes):
+    """The scene's stop criterion (``S_STOP_MODE``): ``STATUS_DONE`` once met, else ``STATUS_RUNNING``.
+
+    Slug: :func:`_slug_done`.  Sand shell: every gauge has seen the trailing
+    edge depart.  Bare charge: the positive phase is over at every gauge.
+    ``STOP_TIME``: never (the run ends at t_end).
+    """
+    stop_mode = int(settings[S_STOP_MODE])
+    done = False
+    if stop_mode == STOP_SLUG:
+        done = _slug_done(materials, nodes, elements, records, settings, steps, any_active, n_el, n_nodes)
+    elif stop_mode == STOP_TRAILING_EDGE:
+        done = _every_gauge(gauges, G_T_DEPARTURE, -1.0)
+    elif stop_mode == STOP_POSITIVE_PHASE:
+        done = _every_gauge(gauges, G_PHASE_DONE, 0.0)
+    return STATUS_DONE if done else STATUS_RUNNING
+
+
+@njit(cache=True)
+def nan_guard(nodes, steps, n_nodes):
+    """Every 256 steps, a cheap finiteness check of the nodal state: ``STATUS_NAN`` or ``STATUS_RUNNING``."""
+    if steps % 256.0 == 0.0:
+        for i in range(n_nodes):
+            if not (abs(nodes.v[i]) < 1e300) or not (abs(nodes.x[i]) < 1e300):
+                return STATUS_NAN
+    return STATUS_RUNNING
+
+
+# =============================================================================
+# the time loop
+# =============================================================================
+
+
+@njit(cache=True)
+def advance(materials, nodes, elements, bodies, gauges, records, work, settings, clock, ledger):
+    """Advance the solution until a stop criterion, the time limit or a full buffer.
+
+    One step is the sequence of stages in the module docstring.  Bins: bin k
+    covers [k t_bin, (k+1) t_bin).  ``records.wall_bins[0, k]`` holds the wall
+    impulse; ``gauges.bins[3 g + 0/1/2, k]`` hold ∫p_s dt, ∫p_d dt and the
+    mass flux ∫ρ v dt through the gauge; ``records.front_bins[f, k]`` the
+    fronts at the end of bin k.  Returns a status code (module constants).
+    """
+    spherical = settings[S_SPHERICAL] != 0.0
+    n_bodies = bodies.first_el.shape[0]
+    n_bins = records.front_bins.shape[1]
+    implicit = _implicit_on(settings, bodies)
     t = clock[C_TIME]
     dt_prev = clock[C_DT_PREV]
     steps = clock[C_STEPS]
-    status = STATUS_STOPPED
-    any_active = True
-
-    while True:
-        if t >= t_end:
-            status = STATUS_TIME_LIMIT
+    n_el = int(clock[C_N_ELEMENTS])
+    n_merges = clock[C_N_MERGES]
+    nodes.inv_mass[: n_el + n_bodies] = 1.0 / nodes.mass[: n_el + n_bodies]
+    status = STATUS_RUNNING
+    while status == STATUS_RUNNING:
+        n_nodes = n_el + n_bodies
+        status = _limits_reached(settings, t, steps)
+        if status != STATUS_RUNNING:
             break
-        if steps >= max_steps:
-            status = STATUS_STEP_LIMIT
+        compute_forces(nodes, elements, n_el, spherical, implicit)
+        status, dt = step_size(materials, nodes, elements, bodies, work, settings, t, dt_prev, n_el, n_bins)
+        if status != STATUS_RUNNING:
             break
-        # -- the step size -------------------------------------------------
-        compute_forces(x, force, el_left, el_vol, el_sig_r, el_sig_t, el_q, el_sd_r, n_el, spherical, implicit)
-        dt = dt_max
-        for k in range(n_el):
-            if el_dt[k] < dt:
-                dt = el_dt[k]
-        dt *= cfl
-        if not implicit:
-            # accelerations the coming step will see; touching contact pairs move together
-            for i in range(n_nodes):
-                acc[i] = 0.0 if node_fixed[i] else force[i] * inv_mass[i]
-            for bdy in range(n_bodies - 1):
-                ia, ib = _interface_nodes(bdy, el_left, body_first_el, body_last_el)
-                if x[ib] <= x[ia] and acc[ia] > acc[ib]:
-                    acc[ia] = (force[ia] + force[ib]) / (node_mass[ia] + node_mass[ib])
-                    acc[ib] = acc[ia]
-            dt = _predicted_viscous_step(dt, cfl, x, v, acc, el_left, el_mat, el_mass, el_vol0, el_vol, mat, n_el)
-        if dt_prev > 0.0:
-            if dt > growth * dt_prev:
-                dt = growth * dt_prev
-        elif dt > settings[S_DT_FIRST]:
-            dt = settings[S_DT_FIRST]
-        if not (dt >= dt_min):
-            status = STATUS_DT_COLLAPSE if dt == dt else STATUS_NAN
-            break
-        if t + dt > t_end:
-            dt = t_end - t
-        if int((t + dt) / t_bin) >= n_bins:
-            status = STATUS_BUFFER_FULL
-            break
-
-        # -- momentum: v^{n+1/2} = v^{n-1/2} + (Δt_avg) F/m ----------------
         dt_avg = 0.5 * (dt_prev + dt)
-        v_wall_old = v[wall_node] if wall_node >= 0 else 0.0
+        update_momentum(nodes, elements, bodies, work, settings, dt_avg, n_nodes)
         if implicit:
-            for i in range(n_nodes):
-                v_old[i] = v[i]
-        for bdy in range(n_bodies - 1):
-            ia, ib = _interface_nodes(bdy, el_left, body_first_el, body_last_el)
-            contact_v_old[2 * bdy] = v[ia]
-            contact_v_old[2 * bdy + 1] = v[ib]
-        for i in range(n_nodes):
-            if node_fixed[i]:
-                v[i] = 0.0
-            else:
-                v[i] += dt_avg * force[i] * inv_mass[i]
-
+            implicit_bagnold(materials, nodes, elements, work, settings, dt, dt_avg, n_el)
+        apply_contacts(nodes, elements, bodies, records, work, ledger, settings, t, dt)
         if implicit:
-            for i in range(n_nodes):
-                v_star[i] = v[i]
-            _onset_viscosity(v_star, x, el_left, el_mat, el_vol0, el_vol, el_mu, mat, n_el, False)
-            # a node that rests on the wall is solved as held straight away (one
-            # solve instead of two); it is released if the wall would have to pull
-            held = wall_node >= 0 and x[wall_node] >= wall_x and v_star[wall_node] > 0.0
-            if not held:
-                _implicit_bagnold_velocities(v, v_star, node_mass, node_fixed, el_mu, x, n_el, dt_avg, -1, 0.0,
-                                             tri_c, tri_d)
-            if wall_node >= 0 and (held or x[wall_node] + dt * v[wall_node] > wall_x):
-                # the wall holds the node: solve again with its velocity prescribed,
-                # the wall impulse is the residual of that node's momentum balance
-                v_held = (wall_x - x[wall_node]) / dt
-                _implicit_bagnold_velocities(v, v_star, node_mass, node_fixed, el_mu, x, n_el, dt_avg, wall_node,
-                                             v_held, tri_c, tri_d)
-                k_w = wall_node - 1
-                c_w = el_mu[k_w] / (x[wall_node] - x[wall_node - 1])
-                reaction = node_mass[wall_node] * (v_held - v_star[wall_node]) / dt_avg - c_w * (v[wall_node - 1] - v_held)
-                if reaction > 0.0:
-                    # the wall would pull: the node leaves, solve it free
-                    _implicit_bagnold_velocities(v, v_star, node_mass, node_fixed, el_mu, x, n_el, dt_avg, -1, 0.0,
-                                                 tri_c, tri_d)
-                else:
-                    # express it as the unconstrained velocity the node would have had
-                    v[wall_node] = v_held - reaction * dt_avg / node_mass[wall_node]
-
-        # -- contacts: interfaces between bodies, then the rigid wall -------
-        for bdy in range(n_bodies - 1):
-            ia, ib = _interface_nodes(bdy, el_left, body_first_el, body_last_el)
-            _apply_pair_contact(ia, ib, x, v, node_mass, dt, contact_v_old[2 * bdy], contact_v_old[2 * bdy + 1], energy)
-        if wall_node >= 0:
-            if x[wall_node] + dt * v[wall_node] > wall_x:
-                v_new = (wall_x - x[wall_node]) / dt
-                impulse = node_mass[wall_node] * (v[wall_node] - v_new)
-                energy[E_CONTACT] += 0.5 * impulse * (v_wall_old + v_new)
-                energy[E_WALL_IMPULSE] += impulse
-                v[wall_node] = v_new
-                if slug_record[R_FIRST_ARREST_T] < 0.0:
-                    # the first node's arrest is spread over time afterwards (see scenes.slug)
-                    slug_record[R_FIRST_ARREST_T] = t
-                    slug_record[R_FIRST_ARREST_J] = impulse
-                else:
-                    _deposit(wall_bins, 0, t, t + dt, t_bin, impulse / dt)
-                if impulse > 0.0:
-                    slug_record[R_LEAVE_T] = t + dt  # the last time the wall was pushed
-
-        if implicit:
-            # energy the implicit viscous forces removed in this step: their work
-            # with the step-mean velocities, so that it matches the kinetic energy
-            # change of the velocity update exactly
-            for k in range(n_el):
-                if el_mu[k] != 0.0:
-                    a = el_left[k]
-                    dv_new = v[a + 1] - v[a]
-                    dv_old = v_old[a + 1] - v_old[a]
-                    energy[E_BAGNOLD] += el_mu[k] / (x[a + 1] - x[a]) * dv_new * 0.5 * (dv_old + dv_new) * dt_avg
-
-        # -- positions -------------------------------------------------------
-        for i in range(n_nodes):
-            x[i] += dt * v[i]
-
-        status, any_active = update_elements(
-            x, v, dt, dt_prev, el_left, el_mat, el_mass, el_vol0, el_vol, el_energy, el_pgas,
-            el_sig_r, el_sig_t, el_q, el_sc_r, el_sc_t, el_sd_r, el_sd_t, el_mu, el_dt, mat, n_el, spherical,
-            volume_limit, energy, implicit, implicit and t + dt >= settings[S_T_RESOLVE], skip_free_flight,
-        )
-        if status != STATUS_STOPPED:
+            book_implicit_bagnold_work(nodes, elements, work, ledger, dt_avg, n_el)
+        move_nodes(nodes, dt, n_nodes)
+        implicit_now = implicit and t + dt >= settings[S_T_RESOLVE]
+        status, any_active = update_elements(materials, nodes, elements, ledger, settings, dt, implicit,
+                                             implicit_now, n_el)
+        if status != STATUS_RUNNING:
             break
-        if merge_dt > 0.0:
-            # an element whose stable step fell below the floor joins its
-            # thinner-stepped neighbour in the same body (never below 2 per body)
-            k = 0
-            while k < n_el:
-                if cfl * el_dt[k] < merge_dt:
-                    bdy = 0
-                    while body_last_el[bdy] < k:
-                        bdy += 1
-                    if body_last_el[bdy] - body_first_el[bdy] >= 2:
-                        if k == body_last_el[bdy]:
-                            kk = k - 1
-                        elif k == body_first_el[bdy]:
-                            kk = k
-                        else:
-                            kk = k - 1 if el_dt[k - 1] < el_dt[k + 1] else k
-                        _merge_elements(kk, el_left, el_mat, el_mass, el_vol0, el_vol, el_energy, el_pgas,
-                                        el_sig_r, el_sig_t, el_q, el_sc_r, el_sc_t, el_sd_r, el_sd_t, el_dt,
-                                        el_origin, el_cum, x, v, node_mass, node_fixed, mat, body_first_el, body_last_el,
-                                        gauge_state, n_el, n_nodes, energy)
-                        n_el -= 1
-                        n_nodes -= 1
-                        n_merges += 1.0
-                        inv_mass[:n_nodes] = 1.0 / node_mass[:n_nodes]
-                k += 1
+        if settings[S_MERGE_DT] > 0.0:
+            n_el, merges = merge_thin_elements(materials, nodes, elements, bodies, gauges, ledger, settings, n_el)
+            n_merges += merges
         t_old = t
         t += dt
         steps += 1.0
         dt_prev = dt
-
-        # -- records ---------------------------------------------------------
-        if wall_node >= 0 and slug_record[R_SECOND_NODE_T] < 0.0 and slug_record[R_FIRST_ARREST_T] >= 0.0:
-            if v[wall_node - 1] <= 0.5 * v[0] or v[wall_node - 1] <= 0.0:
-                slug_record[R_SECOND_NODE_T] = t
-        for gi in range(n_gauges):
-            # Eulerian station: the momentum that crosses r_g in the step is
-            # Δm v_g (Δm from the Lagrangian mass inside r_g, so that the mass
-            # through a gauge is exact) plus the static pressure impulse p_s Δt.
-            r_g = gauge_r[gi]
-            area = r_g * r_g if spherical else 1.0
-            bdy = gauge_body[gi]
-            cursor = int(gauge_state[G_CURSOR, gi])
-            k = -1
-            if bdy >= 0:
-                k_first = body_first_el[bdy]
-                k_last = body_last_el[bdy]
-                k = _sand_gauge_lookup(r_g, x, el_left, k_first, k_last, cursor)
-            else:
-                # any body (bare charge: detonation products or air, whichever is there)
-                k_first = 0
-                k_last = n_el - 1
-                for b2 in range(n_bodies):
-                    k = _sand_gauge_lookup(r_g, x, el_left, body_first_el[b2], body_last_el[b2], cursor)
-                    if k >= 0:
-                        break
-            if k >= 0:
-                gauge_state[G_CURSOR, gi] = k
-                a = el_left[k]
-                w = (r_g - x[a]) / (x[a + 1] - x[a])
-                vel = (1.0 - w) * v[a] + w * v[a + 1]
-                rho = el_mass[k] / el_vol[k]
-                m_in = el_cum[k] - el_cum[k_first] + rho * (_element_volume(x[a], r_g, spherical))
-                if mat[el_mat[k], M_TYPE] == TYPE_GAS:
-                    p_s = el_pgas[k] - p_gauge_ambient
-                else:
-                    p_s = -(el_sig_r[k] + 2.0 * el_sig_t[k]) / 3.0 - p_gauge_ambient
-            elif bdy >= 0 and r_g >= x[el_left[k_last] + 1]:
-                m_in = el_cum[k_last + 1] - el_cum[k_first]
-                vel = v[el_left[k_last] + 1]
-                p_s = 0.0
-            elif bdy >= 0:
-                m_in = 0.0
-                vel = v[el_left[k_first]]
-                p_s = 0.0
-            else:
-                m_in = gauge_state[G_MASS_INSIDE, gi]
-                vel = 0.0
-                p_s = 0.0
-            m_prev = gauge_state[G_MASS_INSIDE, gi]
-            crossed = (m_prev - m_in) if m_prev >= 0.0 else 0.0
-            gauge_state[G_MASS_INSIDE, gi] = m_in
-            flux = crossed * vel / area  # momentum per area that crossed in this step
-            if k < 0 and crossed == 0.0:
-                if gauge_state[G_T_ARRIVAL, gi] >= 0.0 and gauge_state[G_T_DEPARTURE, gi] < 0.0 and bdy >= 0:
-                    if r_g < x[el_left[k_first]]:
-                        gauge_state[G_T_DEPARTURE, gi] = t_old
-                continue
-            _deposit(gauge_bins, 3 * gi, t_old, t, t_bin, p_s)
-            _deposit(gauge_bins, 3 * gi + 1, t_old, t, t_bin, p_s + flux / dt)
-            _deposit(gauge_bins, 3 * gi + 2, t_old, t, t_bin, crossed / (area * dt))
-            if k >= 0 and mat[el_mat[k], M_TYPE] == TYPE_GAS:
-                # air gauge: arrival when the overpressure first shows, phase end when it turns negative
-                if gauge_state[G_T_ARRIVAL, gi] < 0.0:
-                    if p_s > 1e-3 * p_gauge_ambient:
-                        gauge_state[G_T_ARRIVAL, gi] = t
-                elif gauge_state[G_PHASE_DONE, gi] == 0.0 and p_s < 0.0:
-                    gauge_state[G_PHASE_DONE, gi] = 1.0
-                    gauge_state[G_T_DEPARTURE, gi] = t
-                if gauge_state[G_T_ARRIVAL, gi] >= 0.0 and gauge_state[G_PHASE_DONE, gi] == 0.0:
-                    gauge_state[G_IMPULSE, gi] += p_s * dt + flux
-            elif gauge_state[G_T_DEPARTURE, gi] < 0.0:
-                if gauge_state[G_T_ARRIVAL, gi] < 0.0:
-                    gauge_state[G_T_ARRIVAL, gi] = t_old
-                gauge_state[G_IMPULSE, gi] += p_s * dt + flux
-                if k < 0 and r_g < x[el_left[k_first]]:
-                    gauge_state[G_T_DEPARTURE, gi] = t
-        k_old = int(t_old / t_bin)
-        k_new = int(t / t_bin)
-        if k_new > k_old:
-            # fronts at the end of each completed bin
-            for kb in range(k_old, min(k_new, n_bins)):
-                front_bins[FRONT_GAS, kb] = x[el_left[body_last_el[0]] + 1]
-                if n_bodies > 1:
-                    front_bins[FRONT_TRAILING, kb] = x[el_left[body_first_el[1]]]
-                    front_bins[FRONT_LEADING, kb] = x[el_left[body_last_el[1]] + 1]
-                    if mat[el_mat[body_first_el[1]], M_TYPE] == TYPE_GAS:
-                        p_best = -1.0
-                        r_best = x[el_left[body_first_el[1]]]
-                        for k in range(body_first_el[1], body_last_el[1] + 1):
-                            if el_pgas[k] > p_best:
-                                p_best = el_pgas[k]
-                                r_best = 0.5 * (x[el_left[k]] + x[el_left[k] + 1])
-                        front_bins[FRONT_SHOCK, kb] = r_best
-                if snap_every > 0 and (kb + 1) % snap_every == 0 and snap_count[0] < snap_t.shape[0]:
-                    s = snap_count[0]
-                    snap_t[s] = t
-                    for k in range(n_el):
-                        mm = el_mat[k]
-                        a = el_left[k]
-                        if mat[mm, M_TYPE] == TYPE_GRANULAR:
-                            rb = mat[mm, M_RHO_INIT] * el_vol0[k] / el_vol[k]
-                            rb = rb if rb < mat[mm, M_RHO_CRIT] else mat[mm, M_RHO_CRIT]
-                        else:
-                            rb = el_mass[k] / el_vol[k]
-                        # a merged element fills every original element it contains
-                        for k0 in range(el_origin[k], el_origin[k + 1]):
-                            snap_rho[s, k0] = rb
-                            snap_v[s, k0] = 0.5 * (v[a] + v[a + 1])
-                            snap_x[s, k0] = 0.5 * (x[a] + x[a + 1])
-                    snap_count[0] = s + 1
-
-        # -- stop criteria ---------------------------------------------------
-        if stop_mode == STOP_SLUG:
-            # no stored elastic energy and no momentum toward the wall: the
-            # Bagnold stress only dissipates (it drives neighbours to a common
-            # velocity), so the momentum toward the wall cannot grow again and
-            # the wall is never pushed again.  "No momentum" allows round-off:
-            # an element left at rest on the wall exactly at rho_crit keeps its
-            # node creeping at ~1e-8 m/s forever
-            if slug_record[R_FIRST_ARREST_T] >= 0.0 and not any_active:
-                p_toward = 0.0
-                for i in range(n_nodes):
-                    if v[i] > 0.0:
-                        p_toward += node_mass[i] * v[i]
-                if p_toward <= settings[S_REST_MOMENTUM]:
-                    status = STATUS_STOPPED
-                    break
-            if settings[S_REST_ENERGY] > 0.0 and steps % 64.0 == 0.0 and slug_record[R_FIRST_ARREST_T] >= 0.0:
-                # a slow slug may come to rest on the target instead of leaving it:
-                # once its kinetic + stored energy is this small, any further
-                # impulse is below sqrt(2 M E) and the pulse is over
-                remaining = 0.0
-                for i in range(n_nodes):
-                    remaining += 0.5 * node_mass[i] * v[i] * v[i]
-                for k in range(n_el):
-                    mm = el_mat[k]
-                    if mat[mm, M_TYPE] == TYPE_GRANULAR:
-                        remaining += consolidation_energy(el_vol[k], el_vol0[k] * mat[mm, M_CRIT_RATIO],
-                                                          mat[mm, M_KAPPA])
-                if remaining < settings[S_REST_ENERGY]:
-                    status = STATUS_STOPPED
-                    break
-        elif stop_mode == STOP_TRAILING_EDGE:
-            done = True
-            for gi in range(n_gauges):
-                if gauge_state[G_T_DEPARTURE, gi] < 0.0:
-                    done = False
-            if done:
-                status = STATUS_STOPPED
-                break
-        elif stop_mode == STOP_POSITIVE_PHASE:
-            done = True
-            for gi in range(n_gauges):
-                if gauge_state[G_PHASE_DONE, gi] == 0.0:
-                    done = False
-            if done:
-                status = STATUS_STOPPED
-                break
-        if steps % 256.0 == 0.0:
-            # cheap periodic finiteness check of the nodal state
-            for i in range(n_nodes):
-                if not (abs(v[i]) < 1e300) or not (abs(x[i]) < 1e300):
-                    status = STATUS_NAN
-                    break
-            if status == STATUS_NAN:
-                break
-
+        record_step(materials, nodes, elements, bodies, gauges, records, settings, t_old, dt, n_el)
+        status = stop_test(materials, nodes, elements, gauges, records, settings, steps, any_active, n_el,
+                           n_el + n_bodies)
+        if status == STATUS_RUNNING:
+            status = nan_guard(nodes, steps, n_el + n_bodies)
     clock[C_TIME] = t
     clock[C_DT_PREV] = dt_prev
     clock[C_STEPS] = steps

@@ -7,11 +7,12 @@ masses are lumped by the dual cell of each node (halfway points in x, or in r
 for spherical meshes, so that ∑ node mass = ∑ element mass exactly).
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..materials.granular import bagnold_prefactor, linear_concentration
+from ..materials.granular import bagnold_g, bagnold_prefactor, critical_volume_ratio, linear_concentration
+from ..materials.ideal_gas import gas_pressure, gas_sound_speed_squared
 from ..materials.presets import GasParameters, SandParameters
 from . import kernel as K
 
@@ -58,8 +59,8 @@ def material_row(material, viscosity=NO_VISCOSITY):
     row[K.M_ALPHA] = material.alpha
     row[K.M_BETA] = material.beta
     row[K.M_KAPPA] = material.kappa
-    row[K.M_CRIT_RATIO] = material.rho_init / material.rho_crit
-    row[K.M_G_CRIT] = linear_concentration(material.rho_crit) ** 2 * row[K.M_G_PREFACTOR]
+    row[K.M_CRIT_RATIO] = critical_volume_ratio(material.rho_init, material.rho_crit)
+    row[K.M_G_CRIT] = bagnold_g(linear_concentration(material.rho_crit), row[K.M_G_PREFACTOR])
     if material.consolidation == "drucker_prager":
         from ..materials.drucker_prager import dp_wave_speed_modulus
 
@@ -90,16 +91,43 @@ class Body:
 
 
 @dataclass
-class Problem:
-    """All kernel arrays for a set of bodies; ``state`` is mutated by the solver."""
+class Mesh:
+    """The kernel's state for a set of bodies; ``nodes`` and ``elements`` are mutated by the solver.
+
+    spherical : the geometry (False: planar)
+    descriptions : the :class:`Body` list it was built from, ordered outward
+    materials : the material table, one row per body (:func:`material_row`)
+    nodes, elements, bodies : :class:`kernel.Nodes`, :class:`kernel.Elements`, :class:`kernel.Bodies`
+    """
 
     spherical: bool
-    bodies: list
-    arrays: dict = field(default_factory=dict)
+    descriptions: list
+    materials: np.ndarray
+    nodes: K.Nodes
+    elements: K.Elements
+    bodies: K.Bodies
 
     @property
     def n_elements(self):
-        return int(self.arrays["el_mass"].shape[0])
+        return int(self.elements.mass.shape[0])
+
+    def body_elements(self, b):
+        """Slice of body ``b``'s elements."""
+        return slice(int(self.bodies.first_el[b]), int(self.bodies.last_el[b]) + 1)
+
+    def body_nodes(self, b):
+        """Slice of body ``b``'s nodes."""
+        left = self.elements.left
+        return slice(int(left[self.bodies.first_el[b]]), int(left[self.bodies.last_el[b]]) + 2)
+
+    def trim(self, n_el):
+        """Drop the elements and nodes beyond the first ``n_el`` (after merging removed some)."""
+        n_nodes = n_el + self.bodies.first_el.shape[0]
+        self.nodes = K.Nodes(*(a[:n_nodes] for a in self.nodes))
+        per_element = {name: getattr(self.elements, name)[:n_el] for name in K.Elements._fields}
+        per_element["origin"] = self.elements.origin[: n_el + 1]
+        per_element["cumulative_mass"] = self.elements.cumulative_mass[: n_el + 1]
+        self.elements = K.Elements(**per_element)
 
 
 def element_volumes(nodes, spherical):
@@ -110,100 +138,98 @@ def element_volumes(nodes, spherical):
     return np.diff(nodes)
 
 
-def build_problem(bodies, spherical):
-    """Lay out the kernel arrays for ``bodies`` (ordered outward)."""
-    xs, vs, masses, fixed = [], [], [], []
-    el_left, el_mat, el_mass, el_vol0, el_energy = [], [], [], [], []
-    mat_rows, first_el, last_el = [], [], []
-    node_offset = 0
-    el_offset = 0
+def _lumped_node_masses(nodes, density, spherical):
+    """Dual-cell lumping: each element gives each of its nodes the mass between the node and its midpoint."""
+    vol = element_volumes(nodes, spherical)
+    mass = density * vol
+    mid = 0.5 * (nodes[1:] + nodes[:-1])
+    left_part = density * element_volumes(np.column_stack([nodes[:-1], mid]).ravel(), spherical)[::2]
+    node_mass = np.zeros(nodes.size)
+    node_mass[:-1] += left_part
+    node_mass[1:] += mass - left_part
+    return vol, mass, node_mass
+
+
+def _checked_nodes(body):
+    nodes = np.asarray(body.nodes, dtype=float)
+    if nodes.ndim != 1 or nodes.size < 3 or np.any(np.diff(nodes) <= 0.0):
+        raise ValueError(f"body {body.name!r}: nodes must be strictly increasing with at least 2 elements")
+    return nodes
+
+
+def build_mesh(bodies, spherical):
+    """Lay out the kernel state for ``bodies`` (ordered outward); returns a :class:`Mesh`."""
+    parts = {key: [] for key in ("x", "v", "mass", "fixed", "left", "mat", "el_mass", "vol0", "energy", "p_gas",
+                                 "sig")}
+    first_el, last_el = [], []
+    node_offset = el_offset = 0
     for b, body in enumerate(bodies):
-        nodes = np.asarray(body.nodes, dtype=float)
-        if nodes.ndim != 1 or nodes.size < 3 or np.any(np.diff(nodes) <= 0.0):
-            raise ValueError(f"body {body.name!r}: nodes must be strictly increasing with at least 2 elements")
+        nodes = _checked_nodes(body)
         n_el = nodes.size - 1
-        vol = element_volumes(nodes, spherical)
-        mass = body.density * vol
-        # dual-cell lumping: each element gives each of its nodes the mass between the node and its midpoint
-        mid = 0.5 * (nodes[1:] + nodes[:-1])
-        left_part = body.density * element_volumes(np.column_stack([nodes[:-1], mid]).ravel(), spherical)[::2]
-        node_mass = np.zeros(nodes.size)
-        node_mass[:-1] += left_part
-        node_mass[1:] += mass - left_part
+        vol, mass, node_mass = _lumped_node_masses(nodes, body.density, spherical)
         node_fixed = np.zeros(nodes.size, dtype=np.int64)
-        if body.fixed_first_node:
-            node_fixed[0] = 1
-        if body.fixed_last_node:
-            node_fixed[-1] = 1
-        xs.append(nodes)
-        vs.append(np.broadcast_to(np.asarray(body.velocity, dtype=float), nodes.shape).copy())
-        masses.append(node_mass)
-        fixed.append(node_fixed)
-        el_left.append(np.arange(n_el) + node_offset)
-        el_mat.append(np.full(n_el, b, dtype=np.int64))
-        el_mass.append(mass)
-        el_vol0.append(vol)
-        el_energy.append(np.full(n_el, body.specific_energy))
-        mat_rows.append(material_row(body.material, body.viscosity))
+        node_fixed[0] = 1 if body.fixed_first_node else 0
+        node_fixed[-1] = 1 if body.fixed_last_node else 0
+        p_gas, sig = 0.0, 0.0
+        if isinstance(body.material, GasParameters):
+            # uniform initial state: p = (γ-1) ρ E (Eq. 5.1), stress -(p - p_a)
+            p_gas = gas_pressure(body.density, body.specific_energy, body.material.gamma)
+            sig = -(p_gas - body.material.ambient_pressure)
+        for key, value in (("x", nodes), ("v", np.broadcast_to(np.asarray(body.velocity, dtype=float), nodes.shape)),
+                           ("mass", node_mass), ("fixed", node_fixed), ("left", np.arange(n_el) + node_offset),
+                           ("mat", np.full(n_el, b, dtype=np.int64)), ("el_mass", mass), ("vol0", vol),
+                           ("energy", np.full(n_el, body.specific_energy)), ("p_gas", np.full(n_el, p_gas)),
+                           ("sig", np.full(n_el, sig))):
+            parts[key].append(value)
         first_el.append(el_offset)
         last_el.append(el_offset + n_el - 1)
         node_offset += nodes.size
         el_offset += n_el
-    if spherical and np.concatenate(xs)[0] < 0.0:
+    joined = {key: np.concatenate(value) for key, value in parts.items()}
+    if spherical and joined["x"][0] < 0.0:
         raise ValueError("spherical meshes need r >= 0")
-    n_el = el_offset
-    arrays = dict(
-        x=np.concatenate(xs),
-        v=np.concatenate(vs),
-        node_mass=np.concatenate(masses),
-        node_fixed=np.concatenate(fixed),
-        force=np.zeros(node_offset),
-        el_left=np.concatenate(el_left).astype(np.int64),
-        el_mat=np.concatenate(el_mat),
-        el_mass=np.concatenate(el_mass),
-        el_vol0=np.concatenate(el_vol0),
-        el_vol=np.concatenate(el_vol0).copy(),
-        el_energy=np.concatenate(el_energy),
-        el_pgas=np.zeros(n_el),
-        el_sig_r=np.zeros(n_el),
-        el_sig_t=np.zeros(n_el),
-        el_q=np.zeros(n_el),
-        el_sc_r=np.zeros(n_el),
-        el_sc_t=np.zeros(n_el),
-        el_sd_r=np.zeros(n_el),
-        el_sd_t=np.zeros(n_el),
-        el_mu=np.zeros(n_el),
-        el_dt=np.full(n_el, 1e300),
-        el_origin=np.arange(n_el + 1, dtype=np.int64),  # first original element of each element
-        mat=np.vstack(mat_rows),
-        body_first_el=np.asarray(first_el, dtype=np.int64),
-        body_last_el=np.asarray(last_el, dtype=np.int64),
+    return Mesh(spherical=spherical, descriptions=list(bodies),
+                materials=np.vstack([material_row(body.material, body.viscosity) for body in bodies]),
+                nodes=_initial_nodes(joined), elements=_initial_elements(joined),
+                bodies=K.Bodies(np.asarray(first_el, dtype=np.int64), np.asarray(last_el, dtype=np.int64)))
+
+
+def _initial_nodes(joined):
+    mass = joined["mass"]
+    return K.Nodes(x=joined["x"], v=joined["v"].copy(), mass=mass, fixed=joined["fixed"], force=np.zeros(mass.size),
+                   inv_mass=1.0 / mass)
+
+
+def _initial_elements(joined):
+    n_el = joined["el_mass"].size
+    el_mass = joined["el_mass"]
+    zeros = lambda: np.zeros(n_el)  # noqa: E731
+    return K.Elements(
+        left=joined["left"].astype(np.int64), mat=joined["mat"], mass=el_mass, vol0=joined["vol0"],
+        vol=joined["vol0"].copy(), energy=joined["energy"], p_gas=joined["p_gas"], sig_r=joined["sig"].copy(),
+        sig_t=joined["sig"].copy(), q=zeros(), sig_consolidation_r=zeros(), sig_consolidation_t=zeros(),
+        sig_dynamic_r=zeros(), sig_dynamic_t=zeros(), mu=zeros(), dt=np.full(n_el, 1e300),
+        origin=np.arange(n_el + 1, dtype=np.int64),  # first original element of each element
+        # mass of all elements before each element (Lagrangian; gauges use it for exact mass fluxes)
+        cumulative_mass=np.concatenate([[0.0], np.cumsum(el_mass)]),
     )
-    # mass of all elements before each element (Lagrangian; gauges use it for exact mass fluxes)
-    arrays["el_cum"] = np.concatenate([[0.0], np.cumsum(arrays["el_mass"])])
-    # initial gas pressure and stress (uniform state: p = (γ-1) ρ E, σ = -(p - p_a))
-    for b, body in enumerate(bodies):
-        sl = slice(first_el[b], last_el[b] + 1)
-        if isinstance(body.material, GasParameters):
-            p = (body.material.gamma - 1.0) * body.density * body.specific_energy
-            arrays["el_pgas"][sl] = p
-            arrays["el_sig_r"][sl] = -(p - body.material.ambient_pressure)
-            arrays["el_sig_t"][sl] = -(p - body.material.ambient_pressure)
-    return Problem(spherical=spherical, bodies=list(bodies), arrays=arrays)
 
 
-def initial_stable_step(problem):
+build_problem = build_mesh
+"""Former name of :func:`build_mesh`."""
+
+
+def initial_stable_step(mesh):
     """A safe first step from the acoustic/elastic wave speeds of the initial state."""
-    a = problem.arrays
-    nodes = a["x"]
-    thickness = nodes[a["el_left"] + 1] - nodes[a["el_left"]]
-    c2 = np.zeros(problem.n_elements)
-    for b, body in enumerate(problem.bodies):
-        sl = slice(a["body_first_el"][b], a["body_last_el"][b] + 1)
+    nodes = mesh.nodes.x
+    left = mesh.elements.left
+    thickness = nodes[left + 1] - nodes[left]
+    c2 = np.zeros(mesh.n_elements)
+    for b, body in enumerate(mesh.descriptions):
+        sl = mesh.body_elements(b)
         if isinstance(body.material, GasParameters):
-            g = body.material.gamma
-            c2[sl] = g * (g - 1.0) * body.specific_energy
+            c2[sl] = gas_sound_speed_squared(body.specific_energy, body.material.gamma)
         else:
             c2[sl] = body.material.kappa / max(body.density, 1e-30)
-    speed = np.sqrt(c2) + np.abs(np.diff(a["v"])[a["el_left"]]) + 1e-300
+    speed = np.sqrt(c2) + np.abs(np.diff(mesh.nodes.v)[left]) + 1e-300
     return float(np.min(thickness / speed))

@@ -12,10 +12,6 @@ integrates it, and ``assemble_slug`` / ``assemble_charge`` make the dataset.
 """
 
 from ._version import __version__
-from .scenes.slug import build_slug, run_slug
-from .scenes.charge import build_charge, run_charge
-from .solver.integrate import SolverError, SolverSettings
-from .solver.mesh import ArtificialViscosity
 from .materials.presets import (
     AIR_SECTION5,
     DRY_SAND_SECTION5,
@@ -25,6 +21,10 @@ from .materials.presets import (
     GasParameters,
     SandParameters,
 )
+from .scenes.charge import build_charge, run_charge
+from .scenes.slug import build_slug, run_slug
+from .solver.integrate import SolverError, SolverSettings
+from .solver.mesh import ArtificialViscosity
 
 __all__ = [
     "__version__",

@@ -73,7 +73,8 @@ def test_orderings(runs):
 
 @pytest.mark.parametrize("shell", ["dry", "wet"])
 def test_impulse_equals_momentum(runs, shell):
-    """NOTES lesson 5: I_s r_g² equals the sand's radial momentum per steradian within 2 % for s ≥ 0.3 m."""
+    """A momentum check of the gauges: I_s r_g² equals the sand's radial momentum per steradian within 2 %
+    for s ≥ 0.3 m."""
     ratio = runs[shell].momentum_ratio.sel(standoff=[0.3, 0.9]).values
     assert np.all(np.abs(ratio - 1.0) < 0.02), ratio
 
@@ -113,8 +114,8 @@ def test_contract(runs):
 
 
 def test_default_meshes_are_the_work_precision_choice(runs):
-    """The defaults are DEFAULT_MESH (issue 5): dry 100 + 800, wet 100 + 600, bare 300 gas + 0.55 mm air; the paper's
-    mesh stays one argument away."""
+    """The defaults are DEFAULT_MESH (the work-precision study's choice): dry 100 + 800, wet 100 + 600,
+    bare 300 gas + 0.55 mm air; the paper's mesh stays one argument away."""
     for shell, ds in runs.items():
         mesh = DEFAULT_MESH[shell]
         assert ds.attrs["n_elements_gas"] == mesh.n_elements_gas

@@ -92,9 +92,15 @@ def test_grain_temperature_ratio_against_ode_eq_a3():
     ell = d / rho_bar ** (1 / 3)
     # integrate d(√T)/dt numerically (RK4) until √T = c √T0
     y, t, h = y0, 0.0, 1e-9
-    rate = lambda yy: -(1 - e * e) * yy * yy / (4 * ell)
+
+    def rate(yy):
+        return -(1 - e * e) * yy * yy / (4 * ell)
+
     while y > c * y0:
-        k1 = rate(y); k2 = rate(y + 0.5 * h * k1); k3 = rate(y + 0.5 * h * k2); k4 = rate(y + h * k3)
+        k1 = rate(y)
+        k2 = rate(y + 0.5 * h * k1)
+        k3 = rate(y + 0.5 * h * k2)
+        k4 = rate(y + h * k3)
         y_new = y + h * (k1 + 2 * k2 + 2 * k3 + k4) / 6
         if y_new <= c * y0:
             t += h * (y - c * y0) / (y - y_new)

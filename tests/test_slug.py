@@ -85,8 +85,10 @@ def test_energy_balance_sharp_front_converges_in_time():
 @pytest.mark.slow
 def test_mesh_convergence():
     """I_ratio, p_plateau and p_peak change < 2 % from 240 to 480 elements (ρ̄ = 0.1, e = 0.9, v0 = 500),
-    and, at the default CFL 0.25, p_peak < 1 % from the default 240 to 960 elements (issue 5's choice)."""
-    runs = {n: sandsim.run_slug(rho_init=0.1, e=0.9, v0=500.0, n_elements=n, record_profiles=False) for n in (240, 480, 960)}
+    and, at the default CFL 0.25, p_peak < 1 % from the default 240 to 960 elements (the work-precision
+    study's choice of defaults)."""
+    runs = {n: sandsim.run_slug(rho_init=0.1, e=0.9, v0=500.0, n_elements=n, record_profiles=False)
+            for n in (240, 480, 960)}
     for name in ("I_ratio", "p_plateau", "p_peak"):
         a, b = float(runs[240][name]), float(runs[480][name])
         assert abs(b - a) / abs(b) < 0.02, name
@@ -110,7 +112,7 @@ def test_output_contract(loose):
     assert float(ds.rel_density.max()) == pytest.approx(0.65)
     for key in ("rho_init", "e", "v0", "n_elements", "cfl", "n_steps", "wall_time_s", "sandsim_version", "kappa"):
         assert key in ds.attrs
-    assert ds.attrs["n_elements"] == 240 and ds.attrs["cfl"] == 0.25  # the defaults chosen in issue 5
+    assert ds.attrs["n_elements"] == 240 and ds.attrs["cfl"] == 0.25  # the defaults the work-precision study chose
     assert 0.0 < float(ds.eta_A5) < 1.0
 
 

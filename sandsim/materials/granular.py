@@ -65,13 +65,19 @@ def bagnold_flow_rate(d_r, d_t, d_kk, alpha, beta):
 
 
 @njit(cache=True)
+def uniaxial_bagnold_factor(alpha, beta):
+    """2α/3 + β: in uniaxial compression ε̇_f = (2α/3 + β)|ε̇| (Eqs. 3.13-3.15)."""
+    return 2.0 * alpha / 3.0 + beta
+
+
+@njit(cache=True)
 def bagnold_tangent(g, alpha, beta, rate):
     """Upper bound on dσ_r/dε̇_r of Eq. 3.21 at strain-rate magnitude ``rate`` [Pa s].
 
     Uniaxial compression gives σ_r = -(2/3) g (2α/3+β)² ε̇², whose slope is
     (4/3) g (2α/3+β)² |ε̇|; the hoop rates enter with the same bound.
     """
-    k = 2.0 * alpha / 3.0 + beta
+    k = uniaxial_bagnold_factor(alpha, beta)
     return (4.0 / 3.0) * g * k * k * rate
 
 
@@ -81,7 +87,7 @@ def bagnold_secant_viscosity(g, alpha, beta, rate):
 
     σ_r = -(2/3) g (2α/3+β)² ε̇², so μ = (2/3) g (2α/3+β)² (-ε̇).
     """
-    k = 2.0 * alpha / 3.0 + beta
+    k = uniaxial_bagnold_factor(alpha, beta)
     return (2.0 / 3.0) * g * k * k * (-rate)
 
 

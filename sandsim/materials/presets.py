@@ -110,9 +110,11 @@ class GasParameters:
 
     def validate(self, prefix=""):
         check_positive(prefix + "density", self.density)
-        check_range(prefix + "specific_energy", self.specific_energy, 0.0, float("inf"), low_open=False, high_open=True)
+        check_range(prefix + "specific_energy", self.specific_energy, 0.0, float("inf"), low_open=False,
+                    high_open=True)
         check_range(prefix + "gamma", self.gamma, 1.0, 5.0)
-        check_range(prefix + "ambient_pressure", self.ambient_pressure, 0.0, float("inf"), low_open=False, high_open=True)
+        check_range(prefix + "ambient_pressure", self.ambient_pressure, 0.0, float("inf"), low_open=False,
+                    high_open=True)
         return self
 
 

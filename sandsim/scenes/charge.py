@@ -39,10 +39,17 @@ import numpy as np
 import xarray as xr
 
 from .._version import __version__
-from ..io import provenance_attrs
 from ..input_checks import check_choice, check_int, check_number, check_positive, check_range
+from ..io import provenance_attrs
 from ..materials.granular import grain_temperature_ratio, relative_density
-from ..materials.presets import AIR_SECTION5, DRY_SAND_SECTION5, TNT_SECTION5, WET_SAND_SECTION5, GasParameters, SandParameters
+from ..materials.presets import (
+    AIR_SECTION5,
+    DRY_SAND_SECTION5,
+    TNT_SECTION5,
+    WET_SAND_SECTION5,
+    GasParameters,
+    SandParameters,
+)
 from ..solver import kernel as K
 from ..solver.integrate import Problem, Recorder, SolverSettings, dissipated_energy, run, stored_energy
 from ..solver.mesh import ArtificialViscosity, Body, build_mesh, initial_stable_step
@@ -194,6 +201,56 @@ def _charge_bodies(shell, tnt, sand, air, radii, counts, viscosities):
     return bodies
 
 
+def _checked_scene_inputs(shell, standoffs, charge_mass, tnt, gamma, shell_thickness, counts, output):
+    """Shell, sorted stand-offs, products (with ``gamma``), mesh counts and output settings, checked in order."""
+    t_bin, t_end, stop, n_snapshots = output
+    check_choice("shell", shell, SHELLS)
+    standoffs = _checked_standoffs(standoffs)
+    check_positive("charge_mass", charge_mass)
+    if not isinstance(tnt, GasParameters):
+        raise ValueError(f"tnt={tnt!r} must be GasParameters")
+    if gamma is not None:
+        tnt = tnt.replace(gamma=check_range("gamma", gamma, 1.0, 5.0))
+    check_range("shell_thickness", shell_thickness, 0.0, 10.0, low_open=(shell != "bare"))
+    n_elements_gas, n_elements_sand = _checked_mesh(shell, *counts)
+    check_positive("t_bin", t_bin)
+    check_positive("t_end", t_end)
+    check_choice("stop", stop, ("scene", "time"))
+    check_int("n_snapshots", n_snapshots, 0, 10_000)
+    return standoffs, tnt, n_elements_gas, n_elements_sand
+
+
+def _air_count_and_settings(shell, standoffs, charge_mass, tnt_density, shell_thickness, counts, settings, cfl):
+    """The air element count (bare; 0 otherwise) and the solver settings, checked.
+
+    Without ``settings`` the merge floor is ``DEFAULT_MESH[shell].merge_dt``
+    divided by the refinement over the default mesh, so that refining
+    refines the solution instead of merging it back.
+    """
+    n_elements_gas, n_elements_sand, n_elements_air = counts
+    default = DEFAULT_MESH[shell]
+    if shell == "bare":
+        n_air_default = air_element_count(default.air_spacing, standoffs, charge_mass, tnt_density, shell_thickness)
+        n_elements_air = n_air_default if n_elements_air is None else n_elements_air
+        refinement = max(n_elements_gas / default.n_elements_gas, n_elements_air / n_air_default)
+    else:
+        refinement = max(n_elements_gas / default.n_elements_gas, n_elements_sand / default.n_elements_sand)
+        n_elements_air = 0
+    settings = settings or SolverSettings(merge_dt=default.merge_dt / refinement)
+    if cfl is not None:
+        settings = settings.replace(cfl=cfl)
+    settings.validate()
+    return n_elements_air, settings
+
+
+def _charge_recorder(shell, gauge_r, air, t_bin, n_snapshots):
+    """Gauges at ``gauge_r`` (sand: on the shell; bare: on whichever gas is there), fronts and snapshots."""
+    return Recorder(t_bin=t_bin, n_bins=int(math.ceil(5e-3 / t_bin)), gauge_r=gauge_r.copy(),
+                    gauge_body=np.full(gauge_r.size, -1 if shell == "bare" else 1, dtype=np.int64),
+                    snap_every=max(1, int(round(4e-3 / t_bin / max(n_snapshots, 1)))) if n_snapshots else 0,
+                    n_snap=4 * n_snapshots, p_gauge_ambient=air.pressure if shell == "bare" else 0.0)
+
+
 def build_charge(
     shell="wet",
     standoffs=DEFAULT_STANDOFFS,
@@ -247,42 +304,19 @@ def build_charge(
 
     Every input is checked before anything is built (ValueError naming it).
     """
-    check_choice("shell", shell, SHELLS)
-    standoffs = _checked_standoffs(standoffs)
-    check_positive("charge_mass", charge_mass)
-    if not isinstance(tnt, GasParameters):
-        raise ValueError(f"tnt={tnt!r} must be GasParameters")
-    if gamma is not None:
-        tnt = tnt.replace(gamma=check_range("gamma", gamma, 1.0, 5.0))
-    check_range("shell_thickness", shell_thickness, 0.0, 10.0, low_open=(shell != "bare"))
-    n_elements_gas, n_elements_sand = _checked_mesh(shell, n_elements_gas, n_elements_sand, n_elements_air)
-    check_positive("t_bin", t_bin)
-    check_positive("t_end", t_end)
-    check_choice("stop", stop, ("scene", "time"))
-    check_int("n_snapshots", n_snapshots, 0, 10_000)
+    standoffs, tnt, n_elements_gas, n_elements_sand = _checked_scene_inputs(
+        shell, standoffs, charge_mass, tnt, gamma, shell_thickness, (n_elements_gas, n_elements_sand, n_elements_air),
+        (t_bin, t_end, stop, n_snapshots))
     r_charge = charge_radius(charge_mass, tnt.density)
     gauge_r = r_charge + shell_thickness + standoffs
-    default = DEFAULT_MESH[shell]
-    if shell == "bare":
-        n_air_default = air_element_count(default.air_spacing, standoffs, charge_mass, tnt.density, shell_thickness)
-        n_elements_air = n_air_default if n_elements_air is None else n_elements_air
-        refinement = max(n_elements_gas / default.n_elements_gas, n_elements_air / n_air_default)
-    else:
-        refinement = max(n_elements_gas / default.n_elements_gas, n_elements_sand / default.n_elements_sand)
-        n_elements_air = 0
-    settings = settings or SolverSettings(merge_dt=default.merge_dt / refinement)
-    if cfl is not None:
-        settings = settings.replace(cfl=cfl)
-    settings.validate()
+    n_elements_air, settings = _air_count_and_settings(shell, standoffs, charge_mass, tnt.density, shell_thickness,
+                                                       (n_elements_gas, n_elements_sand, n_elements_air), settings, cfl)
     tnt, sand = _checked_materials(shell, tnt, air, rho_init, e, sand_overrides)
 
     radii = (r_charge, r_charge + shell_thickness, air_outer_radius(gauge_r[-1]))
     mesh = build_mesh(_charge_bodies(shell, tnt, sand, air, radii, (n_elements_gas, n_elements_sand, n_elements_air),
                                      (gas_viscosity, sand_viscosity)), spherical=True)
-    recorder = Recorder(t_bin=t_bin, n_bins=int(math.ceil(5e-3 / t_bin)), gauge_r=gauge_r.copy(),
-                        gauge_body=np.full(gauge_r.size, -1 if shell == "bare" else 1, dtype=np.int64),
-                        snap_every=max(1, int(round(4e-3 / t_bin / max(n_snapshots, 1)))) if n_snapshots else 0,
-                        n_snap=4 * n_snapshots, p_gauge_ambient=air.pressure if shell == "bare" else 0.0)
+    recorder = _charge_recorder(shell, gauge_r, air, t_bin, n_snapshots)
     if stop == "time":
         stop_mode = K.STOP_TIME
     else:
@@ -384,7 +418,8 @@ def _sand_variables(problem, fronts, mass_bins, t_arr, t_dep, impulse):
         rel_density_final_max=_scalar(rho_bar.max(), "1", "largest relative density in the shell at the end"),
         eta_A5=_scalar(grain_temperature_ratio(sand.diameter, mean_speed / scene["shell_thickness"], sand.rho_init,
                                                sand.e, mean_speed),
-                       "1", "grain-temperature validity ratio eta, Eq. A.5 (sqrt(T0) = mean sand speed, rate = speed/h)"),
+                       "1", "grain-temperature validity ratio eta, Eq. A.5 (sqrt(T0) = mean sand speed, rate = "
+                            "speed/h)"),
     )
 
 
@@ -415,7 +450,8 @@ def _charge_variables(problem, stats, time, n_used):
     data = dict(
         p_s=_trace(p_s, "Pa", "static pressure -sigma_kk/3 at the gauge (Eq. 5.3), averaged over the output interval"
                    + ("; overpressure above ambient" if bare else "")),
-        p_d=_trace(p_d, "Pa", "stagnation pressure p_s + rho_c v^2 at the gauge (Eq. 5.4, mixture density), averaged over the output interval"),
+        p_d=_trace(p_d, "Pa", "stagnation pressure p_s + rho_c v^2 at the gauge (Eq. 5.4, mixture density), averaged "
+                              "over the output interval"),
         p_s_peak=_per_standoff(p_s.max(axis=1), "Pa", "peak static pressure at the gauge"),
         p_d_peak=_per_standoff(p_d.max(axis=1), "Pa", "peak stagnation pressure at the gauge"),
         r_gas=_series(fronts[K.FRONT_GAS], "m", "outer radius of the detonation products"),
@@ -474,17 +510,20 @@ def assemble_charge(problem, stats):
     n_used = int(math.ceil(stats["time"] / t_bin))
     time = (np.arange(n_used) + 0.5) * t_bin
     n_snap = int(problem.recorder.snap_count[0])
+    coords = dict(
+        time=("time", time, "s", "time since detonation (output interval centre)"),
+        standoff=("standoff", scene["standoffs"], "m", "stand-off from the undeformed outer shell surface"),
+        gauge_radius=("standoff", scene["gauge_r"], "m", "gauge radius from the charge centre"),
+        snapshot_time=("snapshot", problem.recorder.snap_t[:n_snap], "s", "snapshot time"),
+        R=("R", scene["r0_out"], "m", "undeformed radius of the element centre"),
+    )
     ds = xr.Dataset(
         data_vars=_charge_variables(problem, stats, time, n_used),
-        coords=dict(
-            time=xr.DataArray(time, dims="time", attrs=dict(units="s", long_name="time since detonation (output interval centre)")),
-            standoff=xr.DataArray(scene["standoffs"], dims="standoff", attrs=dict(units="m", long_name="stand-off from the undeformed outer shell surface")),
-            gauge_radius=xr.DataArray(scene["gauge_r"], dims="standoff", attrs=dict(units="m", long_name="gauge radius from the charge centre")),
-            snapshot_time=xr.DataArray(problem.recorder.snap_t[:n_snap], dims="snapshot", attrs=dict(units="s", long_name="snapshot time")),
-            R=xr.DataArray(scene["r0_out"], dims="R", attrs=dict(units="m", long_name="undeformed radius of the element centre")),
-        ),
+        coords={name: xr.DataArray(values, dims=dim, attrs=dict(units=units, long_name=long_name))
+                for name, (dim, values, units, long_name) in coords.items()},
     )
-    ds.attrs.update(provenance_attrs(f"sandsim {scene['shell']} charge: 0.454 kg TNT sphere (Deshpande et al. 2009, section 5)"))
+    ds.attrs.update(provenance_attrs(f"sandsim {scene['shell']} charge: 0.454 kg TNT sphere (Deshpande et al. 2009, "
+                                     f"section 5)"))
     ds.attrs.update(_charge_attrs(problem, stats))
     return ds
 

@@ -28,6 +28,7 @@ import numpy as np
 import xarray as xr
 
 from .._version import __version__
+from ..input_checks import check_choice, check_int, check_number, check_positive, check_range
 from ..io import provenance_attrs
 from ..materials.granular import (
     bagnold_g,
@@ -38,7 +39,6 @@ from ..materials.granular import (
 )
 from ..materials.presets import SAND_SECTION4, SandParameters
 from ..reference import appendix_c
-from ..input_checks import check_choice, check_int, check_number, check_positive, check_range
 from ..solver import kernel as K
 from ..solver.integrate import Problem, Recorder, SolverSettings, dissipated_energy, no_gauges, run, stored_energy
 from ..solver.mesh import NO_VISCOSITY, ArtificialViscosity, Body, build_mesh
@@ -158,7 +158,8 @@ def _validated_slug_inputs(rho_init, e, v0, sand, settings, cfl, sand_overrides)
         raise ValueError(f"sand={sand!r} must be a SandParameters preset")
     unknown = set(sand_overrides) - set(SandParameters.__dataclass_fields__)
     if unknown:
-        raise ValueError(f"unknown slug parameter(s) {sorted(unknown)}; valid: {sorted(SandParameters.__dataclass_fields__)}")
+        raise ValueError(f"unknown slug parameter(s) {sorted(unknown)}; valid: "
+                         f"{sorted(SandParameters.__dataclass_fields__)}")
     rho_init = check_number("rho_init", rho_init)
     e = check_number("e", e)
     v0 = check_number("v0", v0)
@@ -327,6 +328,10 @@ def _scalar(value, units, long_name):
     return xr.DataArray(value, attrs=dict(units=units, long_name=long_name))
 
 
+def _coordinate(values, dim, units, long_name):
+    return xr.DataArray(values, dims=dim, attrs=dict(units=units, long_name=long_name))
+
+
 def _slug_variables(problem, stats, pressure, balances, profiles):
     """The dataset's variables: target pressure, scalars, conservation diagnostics and profiles."""
     scene = problem.scene
@@ -348,18 +353,25 @@ def _slug_variables(problem, stats, pressure, balances, profiles):
         t_pulse=_scalar(t_pulse, "s", "time during which p_target exceeds half its plateau"),
         p_analytic=_scalar(p_an, "Pa", "Appendix C plateau pressure, Eq. C.3"),
         t_pulse_analytic=_scalar(t_an, "s", "Appendix C pulse duration, Eq. C.4"),
-        shock_width=_scalar(shock_width, "m", "width in X of the densification front (1-99 % of v0) halfway through its traverse"),
+        shock_width=_scalar(shock_width, "m", "width in X of the densification front (1-99 % of v0) halfway through "
+                                              "its traverse"),
         shock_width_time=_scalar(shock_width_time, "s", "time of the snapshot used for shock_width"),
-        v_reflected=_scalar(b["v_reflected"], "m s-1", "mean rebound speed of the slug after it left the target (positive away from the target)"),
-        eta_A5=_scalar(eta, "1", "grain-temperature validity ratio eta, Eq. A.5 (c=0.3, sqrt(T0)=v0, strain rate v0/L)"),
+        v_reflected=_scalar(b["v_reflected"], "m s-1", "mean rebound speed of the slug after it left the target "
+                                                       "(positive away from the target)"),
+        eta_A5=_scalar(eta, "1", "grain-temperature validity ratio eta, Eq. A.5 (c=0.3, sqrt(T0)=v0, strain rate "
+                                 "v0/L)"),
         t_contact_end=_scalar(t_leave, "s", "time the impacted end left the target"),
         energy_kinetic_initial=_scalar(b["ke0"], "J m-2", "initial kinetic energy per area"),
         energy_kinetic_final=_scalar(b["ke_final"], "J m-2", "final kinetic energy per area"),
         energy_stored_final=_scalar(b["stored"], "J m-2", "final stored elastic (consolidation) energy per area"),
-        energy_dissipated=_scalar(b["dissipated"], "J m-2", "energy dissipated (Bagnold collisions, viscosity, plasticity, contact)"),
-        energy_dissipated_bagnold=_scalar(float(en[K.E_BAGNOLD]), "J m-2", "energy dissipated by the Bagnold stress, Eq. 3.21"),
-        energy_dissipated_contact=_scalar(float(en[K.E_CONTACT]), "J m-2", "kinetic energy removed by the kinematic wall contact"),
-        energy_balance_error=_scalar(b["energy_error"], "1", "(kinetic + stored + dissipated - initial kinetic) / initial kinetic"),
+        energy_dissipated=_scalar(b["dissipated"], "J m-2", "energy dissipated (Bagnold collisions, viscosity, "
+                                                            "plasticity, contact)"),
+        energy_dissipated_bagnold=_scalar(float(en[K.E_BAGNOLD]), "J m-2", "energy dissipated by the Bagnold stress, "
+                                                                           "Eq. 3.21"),
+        energy_dissipated_contact=_scalar(float(en[K.E_CONTACT]), "J m-2", "kinetic energy removed by the kinematic "
+                                                                           "wall contact"),
+        energy_balance_error=_scalar(b["energy_error"], "1", "(kinetic + stored + dissipated - initial kinetic) / "
+                                                             "initial kinetic"),
         momentum_balance_error=_scalar(b["momentum_error"], "1", "(I_t - I_0 - momentum carried away) / I_0"),
         mass_total=_scalar(scene["mass_total"], "kg m-2", "slug mass per area (sum of element masses)"),
         velocity=xr.DataArray(vel, dims=("snapshot", "X"), attrs=dict(
@@ -405,9 +417,9 @@ def assemble_slug(problem, stats):
     ds = xr.Dataset(
         data_vars=_slug_variables(problem, stats, pressure, balances, profiles),
         coords=dict(
-            time=xr.DataArray(pressure[0], dims="time", attrs=dict(units="s", long_name="time since impact (output interval centre)")),
-            X=xr.DataArray(X, dims="X", attrs=dict(units="m", long_name="undeformed distance from the impacted end")),
-            snapshot_time=xr.DataArray(snap_t, dims="snapshot", attrs=dict(units="s", long_name="snapshot time since impact")),
+            time=_coordinate(pressure[0], "time", "s", "time since impact (output interval centre)"),
+            X=_coordinate(X, "X", "m", "undeformed distance from the impacted end"),
+            snapshot_time=_coordinate(snap_t, "snapshot", "s", "snapshot time since impact"),
         ),
     )
     ds.attrs.update(provenance_attrs("sandsim slug impact on a rigid target (Deshpande et al. 2009, section 4)"))

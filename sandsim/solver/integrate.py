@@ -303,7 +303,7 @@ def stored_energy(mesh):
     Drucker-Prager (App. B1); gas bodies store none (their energy is internal).
     """
     from ..materials.drucker_prager import dp_stored_energy
-    from ..materials.granular import consolidation_energy
+    from ..materials.granular import consolidation_energy, critical_volume_ratio
     from ..materials.presets import SandParameters
 
     el = mesh.elements
@@ -314,7 +314,7 @@ def stored_energy(mesh):
             continue
         sl = mesh.body_elements(b)
         if sand.consolidation == "elastic":
-            crit = el.vol0[sl] * sand.rho_init / sand.rho_crit
+            crit = el.vol0[sl] * critical_volume_ratio(sand.rho_init, sand.rho_crit)
             total += sum(consolidation_energy(v, c, sand.kappa) for v, c in zip(el.vol[sl], crit))
         else:
             total += sum(dp_stored_energy(r, t, sand.youngs_modulus, sand.poisson_ratio) * v

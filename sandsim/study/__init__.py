@@ -10,7 +10,12 @@ Nothing here runs a simulation or needs Snakemake; the workflow
   and :func:`compress`;
 * :mod:`.provenance`: the provenance attributes and the source hashes
   (:func:`source_hash`, :func:`physics_source_hash`);
-* :mod:`.checks`: :func:`check_dataset`, the check of a written dataset.
+* :mod:`.checks`: :func:`check_dataset`, the check of a written dataset;
+* :mod:`.records`: the inputs a written file records and whether they are
+  still the ones asked for (:func:`stale_reason`, :func:`check_record`);
+* :mod:`.validation`: every planned run set up through the library's own
+  checks before any job runs (:func:`check_slug_points`, :func:`check_charge_runs`), and config files
+  checked for repeated keys (:func:`check_yaml_keys`).
 
 The names below are re-exported here (``from sandsim import study;
 study.collect_slug(...)``).
@@ -20,6 +25,8 @@ from .checks import check_dataset
 from .collect import RUN_ATTRS, collect_charge, collect_slug, compress, slug_runs_to_dataset
 from .grids import chunk_label, find_chunks, format_value, nearest, parse_values, plan_chunks
 from .provenance import PROVENANCE_ATTRS, physics_source_hash, source_hash
+from .records import check_record, input_differences, non_finite_numbers, normalise, read_record, stale_reason
+from .validation import ConfigValueError, check_charge_runs, check_slug_points, check_yaml_keys
 
 __all__ = [
     "format_value",
@@ -37,4 +44,14 @@ __all__ = [
     "compress",
     "RUN_ATTRS",
     "PROVENANCE_ATTRS",
+    "normalise",
+    "input_differences",
+    "read_record",
+    "stale_reason",
+    "check_record",
+    "non_finite_numbers",
+    "ConfigValueError",
+    "check_slug_points",
+    "check_charge_runs",
+    "check_yaml_keys",
 ]

@@ -325,7 +325,10 @@ def _open(item):
 
     if isinstance(item, xr.Dataset):
         return item
-    return xr.load_dataset(item)
+    try:
+        return xr.load_dataset(item)
+    except Exception as exc:
+        raise OSError(f"cannot read {item}: {type(exc).__name__}: {exc}") from exc
 
 
 _SHELL_ORDER = ("bare", "dry", "wet")

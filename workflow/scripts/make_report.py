@@ -32,6 +32,6 @@ def main(smk, log):
 
 
 if __name__ == "__main__":
-    with open(snakemake.log[0], "w") as _log:  # noqa: F821
-        sys.stderr = _log
-        main(snakemake, _log)  # noqa: F821
+    from _joblog import run_logged
+
+    run_logged(main, snakemake)  # noqa: F821 (injected by Snakemake)

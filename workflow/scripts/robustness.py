@@ -76,12 +76,15 @@ def main(argv=None):
     return 0
 
 
+def snakemake_main(smk, log):
+    return run_into(smk.output.nc, smk.output.figures, bool(smk.params.get("quick", False)),
+                    int(smk.params.get("workers", 2)), float(smk.params.get("timeout", 300.0)), log)
+
+
 if __name__ == "__main__":
     if "snakemake" in globals():
-        smk = snakemake  # noqa: F821
-        with open(smk.log[0], "w") as _log:
-            sys.stderr = _log
-            run_into(smk.output.nc, smk.output.figures, bool(smk.params.get("quick", False)),
-                     int(smk.params.get("workers", 2)), float(smk.params.get("timeout", 300.0)), _log)
+        from _joblog import run_logged
+
+        run_logged(snakemake_main, snakemake)  # noqa: F821 (injected by Snakemake)
     else:
         sys.exit(main())

@@ -97,13 +97,14 @@ def main(argv=None):
     return 0
 
 
-def snakemake_main(smk):
-    with open(smk.log[0], "w") as log:
-        run(smk.output.nc, smk.output.figures, bool(smk.params.get("quick", False)), log=log)
+def snakemake_main(smk, log):
+    return run(smk.output.nc, smk.output.figures, bool(smk.params.get("quick", False)), log=log)
 
 
 if __name__ == "__main__":
     if "snakemake" in globals():
-        snakemake_main(snakemake)  # noqa: F821
+        from _joblog import run_logged
+
+        run_logged(snakemake_main, snakemake)  # noqa: F821 (injected by Snakemake)
     else:
         sys.exit(main())

@@ -6,6 +6,7 @@ coarse slug grid without charges; the CI script (workflow/scripts/ci_pipeline.sh
 runs the whole CI study.
 """
 
+import math
 import re
 import shutil
 import subprocess
@@ -13,6 +14,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 yaml = pytest.importorskip("yaml")
@@ -26,12 +28,12 @@ pytestmark = pytest.mark.skipif(
 )
 
 
-def snakemake(workdir, config, *args, check=True, timeout=240):
-    """Run snakemake on the repository's Snakefile in ``workdir`` with ``config`` (a dict)."""
+def snakemake(workdir, config, *args, check=True, timeout=240, config_text=None):
+    """Run snakemake on the repository's Snakefile in ``workdir`` with ``config`` (a dict, or ``config_text``)."""
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
     cfg = workdir / "test-config.yaml"
-    cfg.write_text(yaml.safe_dump(config))
+    cfg.write_text(config_text if config_text is not None else yaml.safe_dump(config))
     exe = shutil.which("snakemake")
     cmd = ([exe] if exe else [sys.executable, "-m", "snakemake"]) + [
         "--snakefile", str(SNAKEFILE), "--directory", str(workdir), "--configfile", str(cfg), "--cores", "2",
@@ -132,6 +134,55 @@ def test_bad_config_fails_naming_the_key(tmp_path, config, names):
     assert not (tmp_path / "results").exists()
 
 
+@pytest.mark.parametrize(
+    "config, key",
+    [
+        ({"slug": {"solver": {"cfl": math.nan}}}, "slug.solver.cfl"),
+        ({"slug": {"mass_per_area": math.nan}}, "slug.mass_per_area"),
+        ({"slug": {"mass_per_area": math.inf}}, "slug.mass_per_area"),
+        ({"charge": {"gamma": math.nan}}, "charge.gamma"),
+        ({"charge": {"cfl": math.nan}}, "charge.cfl"),
+        ({"charge": {"standoffs": [0.1, math.nan]}}, "charge.standoffs[1]"),
+        ({"slug": {"v0": [200, math.nan]}}, "slug.v0[1]"),
+    ],
+)
+def test_nan_fails_the_dry_run_naming_the_key(tmp_path, config, key):
+    """JSON-schema bounds let NaN through; the workflow does not."""
+    proc = snakemake(tmp_path, config, "-n", check=False)
+    assert proc.returncode != 0
+    text = proc.stdout + proc.stderr
+    assert f"config key {key}: nan is not a finite number" in text or f"config key {key}: inf" in text, text[-2000:]
+    assert not (tmp_path / "results").exists()
+
+
+@pytest.mark.parametrize(
+    "config, names",
+    [
+        ({"charge": {"n_elements_gas": 10_000_000}}, ["n_elements_gas", "10000000", "maximum of 100000"]),
+        ({"charge": {"n_elements_sand": 10_000_000}}, ["n_elements_sand", "10000000", "maximum of 100000"]),
+        ({"slug": {"n_elements": 30_000}}, ["n_elements", "30000"]),
+        ({"charge": {"standoffs": [0.1, 10]}}, ["standoffs", "10", "maximum of 3"]),
+    ],
+)
+def test_values_a_job_would_fail_on_fail_the_dry_run(tmp_path, config, names):
+    """The schema mirrors the library's limits (and the slug's and the charge scene's practical ones)."""
+    proc = snakemake(tmp_path, config, "-n", check=False)
+    assert proc.returncode != 0
+    text = proc.stdout + proc.stderr
+    for name in names:
+        assert name in text, (name, text[-2000:])
+    assert not (tmp_path / "results").exists()
+
+
+def test_repeated_config_key_fails_naming_it(tmp_path):
+    text = ("outdir: results\nslug:\n  rho_init: [0.1]\n  e: [0.9]\n  v0: [200, 400]\n  n_elements: 16\n"
+            "  chunk_size: 2\n  n_elements: 24\ncharge:\n  shells: []\n")
+    proc = snakemake(tmp_path, None, "-n", check=False, config_text=text)
+    assert proc.returncode != 0
+    out = proc.stdout + proc.stderr
+    assert "key 'n_elements' appears twice (lines 6 and 8)" in out and "test-config.yaml" in out, out[-2000:]
+
+
 def test_profile_point_off_the_grid_fails_naming_the_key(tmp_path):
     config = small_config(profiles=[{"rho_init": 0.1, "e": 0.9, "v0": 250}])
     proc = snakemake(tmp_path, config, "-n", check=False)
@@ -217,3 +268,125 @@ def test_small_study_runs_then_reruns_only_what_changed(tmp_path):
     proc = snakemake(tmp_path, small_config(v0=[200, 300, 400], solver={"cfl": 0.4}), "-n", "--quiet", "rules")
     counts = job_counts(proc)
     assert counts["simulate_slug"] == 2 and counts["collect_slug"] == 1
+
+
+# ---------------------------------------------------------------------------
+# nothing stale, nothing silently wrong: without Snakemake's metadata and under
+# --rerun-triggers mtime, an output that records other inputs than the config
+# asks for, or cannot be read, is recomputed
+# ---------------------------------------------------------------------------
+
+CHUNK = Path("results/slug/chunks/rho_init~0.1/e~0.9/v0~200_400.nc")
+
+
+@pytest.fixture(scope="module")
+def small_study(tmp_path_factory):
+    """The small study, run once; tests work on copies."""
+    work = tmp_path_factory.mktemp("small-study")
+    snakemake(work, small_config())
+    return work
+
+
+def copy_of(study_dir, tmp_path):
+    work = tmp_path / "study"
+    shutil.copytree(study_dir, work, symlinks=True)
+    return work
+
+
+def forget_metadata(work):
+    shutil.rmtree(work / ".snakemake" / "metadata", ignore_errors=True)
+
+
+def recorded(path):
+    import json
+
+    import xarray as xr
+
+    with xr.open_dataset(path) as ds:
+        return json.loads(ds.attrs["config"]), ds.load()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("triggers", [["--rerun-triggers", "mtime"], []])
+def test_changed_mesh_and_new_v0_reach_slug_nc_without_metadata(small_study, tmp_path, triggers):
+    work = copy_of(small_study, tmp_path)
+    out = work / "results"
+
+    # a finer mesh: the chunk and slug.nc are marked for rerun, naming the key
+    forget_metadata(work)
+    finer = small_config(n_elements=20)
+    proc = snakemake(work, finer, "-n", *triggers)
+    text = proc.stdout + proc.stderr
+    assert f"sandsim: {CHUNK} records other inputs than the config asks for: n_elements: file 16, config 20" in text
+    assert "sandsim: results/slug.nc records other inputs" in text
+    assert job_counts(proc)["simulate_slug"] == 1 and job_counts(proc)["collect_slug"] == 1
+    snakemake(work, finer, *triggers)
+    inputs, ds = recorded(out / "slug.nc")
+    assert inputs["n_elements"] == 20 and ds.attrs["n_elements"] == 20 and ds.sizes["element"] == 20
+    assert recorded(work / CHUNK)[0]["n_elements"] == 20
+
+    # one more v0: only its chunk is computed, and the point is in slug.nc
+    forget_metadata(work)
+    bigger = small_config(n_elements=20, v0=[200, 300, 400])
+    proc = snakemake(work, bigger, "-n", *triggers)
+    assert job_counts(proc)["simulate_slug"] == 1
+    snakemake(work, bigger, *triggers)
+    inputs, ds = recorded(out / "slug.nc")
+    assert list(ds["v0"].values) == [200.0, 300.0, 400.0] and inputs["grid"]["v0"] == [200.0, 300.0, 400.0]
+    assert bool(np.isfinite(ds["I_ratio"]).all())
+    assert recorded(out / "slug" / "chunks" / "rho_init~0.1" / "e~0.9" / "v0~300.nc")[0]["n_elements"] == 20
+
+    # and then nothing is stale, with or without metadata
+    for _ in range(2):
+        proc = snakemake(work, bigger, *triggers)
+        text = proc.stdout + proc.stderr
+        assert "Nothing to be done" in text and "sandsim:" not in text
+        forget_metadata(work)
+
+
+@pytest.mark.slow
+def test_truncated_chunk_and_slug_nc_are_regenerated(small_study, tmp_path):
+    work = copy_of(small_study, tmp_path)
+    for path in (work / CHUNK, work / "results" / "slug.nc"):
+        path.write_bytes(path.read_bytes()[:2000])
+    proc = snakemake(work, small_config(), "--rerun-triggers", "mtime")
+    text = proc.stdout + proc.stderr
+    assert f"sandsim: {CHUNK} cannot be read (OSError" in text
+    assert "sandsim: results/slug.nc cannot be read" in text
+    inputs, ds = recorded(work / "results" / "slug.nc")
+    assert list(ds["v0"].values) == [200.0, 400.0] and inputs["n_elements"] == 16
+    assert recorded(work / CHUNK)[0]["v0"] == [200.0, 400.0]
+    proc = snakemake(work, small_config())
+    assert "Nothing to be done" in proc.stdout + proc.stderr
+
+
+@pytest.mark.slow
+def test_collect_refuses_a_stale_chunk_and_its_log_ends_with_the_traceback(small_study, tmp_path):
+    """Kept from rerunning (--allowed-rules), a stale chunk fails the collection, naming it and the key."""
+    work = copy_of(small_study, tmp_path)
+    proc = snakemake(work, small_config(n_elements=20), "--allowed-rules", "collect_slug", check=False)
+    assert proc.returncode != 0
+    log = (work / "results" / "logs" / "collect_slug.log").read_text().rstrip().splitlines()
+    assert "Traceback (most recent call last):" in log
+    assert log[-1].startswith(f"ValueError: slug chunk {CHUNK} records other inputs than the config asks for: "
+                              "n_elements: file 16, config 20"), log[-5:]
+    assert not (work / "results" / "slug.nc").exists()  # Snakemake removes the output of the failed job
+
+
+@pytest.mark.slow
+def test_charge_run_with_other_inputs_is_recomputed_without_metadata(tmp_path):
+    config = small_config()
+    config["charge"] = {"shells": ["wet"], "standoffs": [0.1, 0.3], "n_elements_gas": 10, "n_elements_sand": 40}
+    config["plots"]["trace_standoffs"] = [0.1, 0.3]
+    snakemake(tmp_path, config, timeout=400)
+    forget_metadata(tmp_path)
+    config["charge"]["n_elements_sand"] = 50
+    proc = snakemake(tmp_path, config, "--rerun-triggers", "mtime", timeout=400)
+    text = proc.stdout + proc.stderr
+    assert ("sandsim: results/charge/wet.nc records other inputs than the config asks for: "
+            "n_elements_sand: file 40, config 50") in text
+    assert "sandsim: results/charge.nc records other inputs" in text
+    assert recorded(tmp_path / "results" / "charge.nc")[0]["n_elements_sand"] == 50
+    assert recorded(tmp_path / "results" / "charge" / "wet.nc")[0]["n_elements_sand"] == 50
+    proc = snakemake(tmp_path, config, "--rerun-triggers", "mtime")
+    assert "Nothing to be done" in proc.stdout + proc.stderr

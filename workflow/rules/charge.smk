@@ -13,8 +13,8 @@ rule simulate_charge:
     params:
         standoffs=STANDOFFS,
         run=CHARGE_RUN,
-        sandsim_version=SANDSIM_VERSION,
-        physics_hash=PHYSICS_HASH,
+        # everything the run is computed from, recorded in it (see stale() in common.smk)
+        inputs=charge_inputs,
     threads: 1
     resources:
         mem_mb=2000,
@@ -25,7 +25,7 @@ rule simulate_charge:
 
 rule collect_charge:
     input:
-        runs=expand(f"{OUT}/charge/{{shell}}.nc", shell=SHELLS),
+        runs=charge_run_files,
     output:
         charge=f"{OUT}/charge.nc",
     log:
@@ -34,7 +34,8 @@ rule collect_charge:
         shells=SHELLS,
         standoffs=STANDOFFS,
         run=CHARGE_RUN,
-        study_hash=STUDY_HASH,
+        inputs=CHARGE_STUDY_INPUTS,
+        run_records=charge_run_records,
     localrule: True
     threads: 1
     script:

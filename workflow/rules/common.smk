@@ -1,15 +1,35 @@
 # Configuration, validation and the helpers the rules share.
+#
+# Nothing stale, nothing silently wrong: the config is checked against the schema, for repeated
+# keys and for NaN, and every planned run is set up (not run) through the library's own checks,
+# so that a dry run fails on what a job would fail on.  Every output records the inputs it was
+# computed from; when the DAG is built, each existing chunk, charge run and collected file is
+# compared with what the config asks for (attributes and coordinates only), and one that differs
+# or cannot be read is recomputed, whatever Snakemake's metadata or rerun triggers say.
 
 import os
+import sys
 from pathlib import Path
 
+from snakemake import __version__ as SNAKEMAKE_VERSION
 from snakemake.utils import validate
 
 import sandsim
 from sandsim import plots, study
 
 
+def config_error(key, message):
+    raise ValueError(f"config key {key}: {message}")
+
+
+# YAML keeps the last of repeated keys silently: a repeated key in any config file is an error
+for _path in workflow.configfiles:
+    if os.path.exists(_path):
+        study.check_yaml_keys(_path)
+
 validate(config, schema="../schemas/config.schema.yaml")
+for _key, _value in study.non_finite_numbers(config):
+    config_error(_key, f"{_value} is not a finite number")
 
 OUT = os.path.normpath(config["outdir"])
 SLUG = config["slug"]
@@ -62,7 +82,80 @@ SLUG_RUN = dict(
 
 SHELLS = [shell for shell in ("bare", "dry", "wet") if shell in CHARGE["shells"]]
 STANDOFFS = sorted(float(s) for s in CHARGE["standoffs"])
+if len(set(STANDOFFS)) != len(STANDOFFS):
+    config_error("charge.standoffs", f"repeated values in {CHARGE['standoffs']}")
 CHARGE_RUN = {key: CHARGE[key] for key in ("n_elements_gas", "n_elements_sand", "gamma", "cfl")}
+
+# Every run the study plans, set up through the library's own checks (nothing is run).
+study.check_slug_points(SLUG_GRID, SLUG_RUN)
+study.check_charge_runs(SHELLS, STANDOFFS, CHARGE_RUN)
+
+# The inputs each output records (attribute `config`) and is compared with when the DAG is built.
+SLUG_STUDY_INPUTS = dict(scene="slug", grid=SLUG_GRID, profiles=[list(p) for p in PROFILE_POINTS], **SLUG_RUN,
+                         sandsim_version=SANDSIM_VERSION, physics_hash=PHYSICS_HASH, study_hash=STUDY_HASH)
+CHARGE_STUDY_INPUTS = dict(scene="charge", shells=SHELLS, standoffs=STANDOFFS, **CHARGE_RUN,
+                           sandsim_version=SANDSIM_VERSION, physics_hash=PHYSICS_HASH, study_hash=STUDY_HASH)
+
+
+def slug_chunk_inputs(rho_init, e, v0s):
+    """The inputs of the chunk of one (rho_init, e) pair holding ``v0s``: grid values, mesh, solver, physics."""
+    v0s = sorted(float(v) for v in v0s)
+    profile_v0 = [v for v in v0s if (rho_init, e, v) in PROFILE_POINTS]
+    return dict(scene="slug", rho_init=rho_init, e=e, v0=v0s, profile_v0=profile_v0, **SLUG_RUN,
+                sandsim_version=SANDSIM_VERSION, physics_hash=PHYSICS_HASH)
+
+
+def charge_run_inputs(shell):
+    """The inputs of one charge run (every stand-off)."""
+    return dict(scene="charge", shell=shell, standoffs=STANDOFFS, **CHARGE_RUN, sandsim_version=SANDSIM_VERSION,
+                physics_hash=PHYSICS_HASH)
+
+
+# --- existing outputs that no longer match the config ---------------------------------
+
+_REPORTED = set()
+
+
+def stale(path, expected, coords=None):
+    """True if the existing file ``path`` records other inputs than ``expected`` or cannot be read.
+
+    Such a file is marked for rerun in the DAG being built (as ``--forcerun`` would), with one
+    line on stderr naming it and the differing keys; a missing file is not stale (it is built).
+    """
+    if not os.path.exists(path):
+        return False
+    reason = stale_reason(path, expected, coords)
+    if reason is None:
+        return False
+    if path not in _REPORTED:
+        _REPORTED.add(path)
+        print(f"sandsim: {path} {reason}; it is marked for rerun", file=sys.stderr)
+    force_rerun(path)
+    return True
+
+
+_REASONS = {}
+
+
+def stale_reason(path, expected, coords=None):
+    """sandsim.study.stale_reason, remembered while the file is unchanged (the DAG asks more than once)."""
+    info = os.stat(path)
+    key = (path, info.st_mtime_ns, info.st_size, repr(study.normalise(expected)), repr(coords))
+    if key not in _REASONS:
+        _REASONS[key] = study.stale_reason(path, expected, coords)
+    return _REASONS[key]
+
+
+def force_rerun(path):
+    """Mark ``path`` for rerun in the DAG being built (Snakemake's own ``--forcerun`` set)."""
+    dag = workflow.dag
+    if dag is None:
+        return  # no DAG is being built (e.g. --lint)
+    forced = getattr(dag, "forcefiles", None)
+    if not isinstance(forced, set):
+        raise RuntimeError(f"{path} is out of date, and this Snakemake ({SNAKEMAKE_VERSION}) offers no way to "
+                           "rerun it from the workflow: delete it and run again")
+    forced.add(path)
 
 SLUG_FIGURES = plots.available_figures("slug")
 CHARGE_FIGURES = plots.available_figures("charge", SHELLS)
@@ -76,22 +169,78 @@ def slug_cell_dir(rho_init, e):
     return f"{OUT}/slug/chunks/rho_init~{study.format_value(rho_init)}/e~{study.format_value(e)}"
 
 
+def chunk_file(rho_init, e, chunk):
+    return f"{slug_cell_dir(rho_init, e)}/v0~{study.chunk_label(chunk)}.nc"
+
+
+def chunk_coords(rho_init, e, chunk):
+    return dict(rho_init=[rho_init], e=[e], v0=sorted(chunk))
+
+
+def plan_cell(rho_init, e):
+    """Chunks of one (rho_init, e) pair: current chunks re-used first, then out-of-date ones (rerun), then new."""
+    current, outdated = [], []
+    for chunk in study.find_chunks(slug_cell_dir(rho_init, e)):
+        path = chunk_file(rho_init, e, chunk)
+        reason = stale_reason(path, slug_chunk_inputs(rho_init, e, chunk), chunk_coords(rho_init, e, chunk))
+        (current if reason is None else outdated).append(chunk)
+    plan = study.plan_chunks(SLUG_GRID["v0"], current, SLUG["chunk_size"])
+    kept = [chunk for chunk in plan if chunk in set(current)]
+    rest = sorted(v for chunk in plan if chunk not in set(current) for v in chunk)
+    return kept + study.plan_chunks(rest, outdated, SLUG["chunk_size"])
+
+
+def slug_plan():
+    """[(rho_init, e, chunk)] that together hold the slug grid (see sandsim.study.grids)."""
+    return [(rho_init, e, chunk) for rho_init in SLUG_GRID["rho_init"] for e in SLUG_GRID["e"]
+            for chunk in plan_cell(rho_init, e)]
+
+
 def slug_chunk_files(wildcards):
-    """Chunk files that together hold the slug grid (existing chunks re-used, see sandsim.study)."""
+    """Chunk files of the slug grid; out-of-date chunks and slug.nc are marked for rerun."""
     files = []
-    for rho_init in SLUG_GRID["rho_init"]:
-        for e in SLUG_GRID["e"]:
-            cell = slug_cell_dir(rho_init, e)
-            chunks = study.plan_chunks(SLUG_GRID["v0"], study.find_chunks(cell), SLUG["chunk_size"])
-            files.extend(f"{cell}/v0~{study.chunk_label(chunk)}.nc" for chunk in chunks)
+    for rho_init, e, chunk in slug_plan():
+        path = chunk_file(rho_init, e, chunk)
+        stale(path, slug_chunk_inputs(rho_init, e, chunk), chunk_coords(rho_init, e, chunk))
+        files.append(path)
+    stale(f"{OUT}/slug.nc", SLUG_STUDY_INPUTS, dict(SLUG_GRID))
     return files
 
 
-def chunk_profile_v0(wildcards):
-    """The v0 values of one chunk whose profiles are kept."""
-    rho_init, e = float(wildcards.rho_init), float(wildcards.e)
-    v0s = study.parse_values(wildcards.v0s)
-    return sorted(v for v in v0s if (rho_init, e, v) in PROFILE_POINTS)
+def slug_chunk_records(wildcards):
+    """(file, inputs, coordinates) of every chunk, in the order of slug_chunk_files: collect_slug checks them."""
+    return [(chunk_file(rho_init, e, chunk), slug_chunk_inputs(rho_init, e, chunk), chunk_coords(rho_init, e, chunk))
+            for rho_init, e, chunk in slug_plan()]
+
+
+def chunk_inputs(wildcards):
+    """The inputs of the chunk named by the wildcards (recorded in its file)."""
+    return slug_chunk_inputs(float(wildcards.rho_init), float(wildcards.e), study.parse_values(wildcards.v0s))
+
+
+# --- charges ----------------------------------------------------------------------------
+
+
+def charge_file(shell):
+    return f"{OUT}/charge/{shell}.nc"
+
+
+def charge_run_files(wildcards):
+    """The per-shell run files; out-of-date runs and charge.nc are marked for rerun."""
+    for shell in SHELLS:
+        stale(charge_file(shell), charge_run_inputs(shell), dict(standoff=STANDOFFS))
+    stale(f"{OUT}/charge.nc", CHARGE_STUDY_INPUTS, dict(shell=SHELLS, standoff=STANDOFFS))
+    return [charge_file(shell) for shell in SHELLS]
+
+
+def charge_inputs(wildcards):
+    """The inputs of the charge run named by the wildcards (recorded in its file)."""
+    return charge_run_inputs(wildcards.shell)
+
+
+def charge_run_records(wildcards):
+    """(file, inputs, coordinates) of every charge run, in the order of charge_run_files."""
+    return [(charge_file(shell), charge_run_inputs(shell), dict(standoff=STANDOFFS)) for shell in SHELLS]
 
 
 # --- figures ----------------------------------------------------------------------------

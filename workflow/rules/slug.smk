@@ -13,10 +13,8 @@ rule simulate_slug:
     log:
         f"{OUT}/logs/slug/rho_init~{{rho_init}}/e~{{e}}/v0~{{v0s}}.log",
     params:
-        run=SLUG_RUN,
-        profile_v0=chunk_profile_v0,
-        sandsim_version=SANDSIM_VERSION,
-        physics_hash=PHYSICS_HASH,
+        # everything the chunk is computed from, recorded in it (see stale() in common.smk)
+        inputs=chunk_inputs,
     threads: 1
     resources:
         mem_mb=1000,
@@ -36,7 +34,8 @@ rule collect_slug:
         grid=SLUG_GRID,
         profiles=PROFILE_POINTS,
         run=SLUG_RUN,
-        study_hash=STUDY_HASH,
+        inputs=SLUG_STUDY_INPUTS,
+        chunk_records=slug_chunk_records,
     localrule: True
     threads: 1
     script:

@@ -3,6 +3,9 @@ description: >
   Configuration of the sandsim study pipeline (Deshpande, McMeeking, Wadley & Evans 2009):
   the section 4 slug-impact grid and the section 5 charges, their solver settings, and the
   selections shown in the figures. Every key has a default; unknown keys are errors.
+  Numbers must be finite (NaN and infinity are errors) and lie within the bounds the
+  library checks (sandsim.build_slug / build_charge); the workflow also sets up every
+  planned run through those checks before any job starts.
 type: object
 additionalProperties: false
 default: {}
@@ -43,17 +46,19 @@ properties:
         items: {type: number, exclusiveMinimum: 0, maximum: 5000}
         default: [100, 200, 300, 400, 500, 600, 700, 800, 900, 1000]
       mass_per_area:
-        description: Slug mass per unit area m [kg m-2] (paper 8).
+        description: Slug mass per unit area m [kg m-2] (paper 8), finite and > 0.
         type: number
         exclusiveMinimum: 0
         default: 8.0
       n_elements:
         description: >
-          Number of elements in the slug (default 240, chosen by the work-precision study
-          for 1 % accuracy in every quantity of interest; the paper used 120).
+          Number of elements in the slug, in [2, 30000) (default 240, chosen by the work-precision
+          study for 1 % accuracy in every quantity of interest; the paper used 120). The library
+          accepts up to 10^6, but the stable time step shrinks with the element size, so a run of
+          30000 elements or more takes hours per grid point: that is the study's limit.
         type: integer
         minimum: 2
-        maximum: 100000
+        exclusiveMaximum: 30000
         default: 240
       chunk_size:
         description: >
@@ -117,28 +122,37 @@ properties:
         items: {type: string, enum: [bare, dry, wet]}
         default: [bare, dry, wet]
       standoffs:
-        description: Gauge stand-offs s [m] from the surface of the undeformed shell (exact decimals), each in (0, 10].
+        description: >
+          Gauge stand-offs s [m] from the surface of the undeformed shell (exact decimals), each in
+          (0, 3]. Farther gauges are not passed by the sand within the charge scene's time limit
+          (20 ms; a wet charge reaches 5 m after 16 ms and fails at 10 m), and the bare charge's
+          air mesh grows with the farthest gauge.
         type: array
         minItems: 1
         uniqueItems: true
-        items: {type: number, exclusiveMinimum: 0, maximum: 10}
+        items: {type: number, exclusiveMinimum: 0, maximum: 3}
         default: [0.1, 0.2, 0.3, 0.5, 0.7, 0.9]
       n_elements_gas:
         description: >
           Elements in the detonation products; null keeps the scene default per shell
-          (sandsim.scenes.charge.DEFAULT_MESH: dry/wet 100, bare 300; the paper used 100).
+          (sandsim.scenes.charge.DEFAULT_MESH: dry/wet 100, bare 300; the paper used 100);
+          in [2, 100000], the library's range.
         type: [integer, "null"]
         minimum: 2
+        maximum: 100000
         default: null
       n_elements_sand:
         description: >
           Elements in the sand shell; null keeps the scene default (dry 800, wet 600, chosen by the
-          work-precision study for 1 % accuracy; the paper used 400).
+          work-precision study for 1 % accuracy; the paper used 400); in [2, 100000], the library's range.
         type: [integer, "null"]
         minimum: 2
+        maximum: 100000
         default: null
       gamma:
-        description: Ratio of specific heats of the detonation products (the paper omits it; 1.4 reproduces it); null keeps the scene default.
+        description: >
+          Ratio of specific heats of the detonation products, in (1, 5] (the paper omits it; 1.4
+          reproduces it); null keeps the scene default.
         type: [number, "null"]
         exclusiveMinimum: 1
         maximum: 5

@@ -1,15 +1,16 @@
 """Collect the per-shell charge runs into one (shell, standoff) dataset: results/charge.nc."""
 
 import json
-import sys
 
 
 def main(smk, log):
     from sandsim import io, study
 
+    # every run must hold what the config asks for: stand-offs, mesh, solver, physics, version
+    for path, inputs, coords in smk.params.run_records:
+        study.check_record(path, inputs, coords, what="charge run")
     ds = study.collect_charge(list(smk.input.runs))
-    effective = dict(scene="charge", shells=list(smk.params.shells), standoffs=list(smk.params.standoffs),
-                     **smk.params.run)
+    effective = smk.params.inputs
     ds.attrs.update(io.provenance_attrs("sandsim charge study: bare, dry and wet sand shells "
                                         "(Deshpande et al. 2009, section 5)"))
     ds.attrs.update(
@@ -25,6 +26,6 @@ def main(smk, log):
 
 
 if __name__ == "__main__":
-    with open(snakemake.log[0], "w") as _log:  # noqa: F821
-        sys.stderr = _log
-        main(snakemake, _log)  # noqa: F821
+    from _joblog import run_logged
+
+    run_logged(main, snakemake)  # noqa: F821 (injected by Snakemake)

@@ -1,7 +1,6 @@
 """Collect the slug chunk files into one (rho_init, e, v0) dataset: results/slug.nc."""
 
 import json
-import sys
 import time
 
 
@@ -10,9 +9,12 @@ def main(smk, log):
 
     start = time.perf_counter()
     grid = smk.params.grid
+    # every chunk must hold what the config asks for: grid values, mesh, solver, physics, version
+    for path, inputs, coords in smk.params.chunk_records:
+        study.check_record(path, inputs, coords, what="slug chunk")
     ds = study.collect_slug(smk.input.chunks, grid["rho_init"], grid["e"], grid["v0"],
                             profile_points=smk.params.profiles)
-    effective = dict(scene="slug", grid=grid, profiles=[list(p) for p in smk.params.profiles], **smk.params.run)
+    effective = smk.params.inputs
     ds.attrs.update(io.provenance_attrs("sandsim slug-impact study on a rigid target "
                                         "(Deshpande et al. 2009, section 4)"))
     ds.attrs.update(
@@ -31,6 +33,6 @@ def main(smk, log):
 
 
 if __name__ == "__main__":
-    with open(snakemake.log[0], "w") as _log:  # noqa: F821
-        sys.stderr = _log
-        main(snakemake, _log)  # noqa: F821
+    from _joblog import run_logged
+
+    run_logged(main, snakemake)  # noqa: F821 (injected by Snakemake)

@@ -2,7 +2,6 @@
 
 import inspect
 import json
-import sys
 import time
 
 
@@ -35,15 +34,14 @@ def main(smk, log):
     ds = run_charge(shell=shell, standoffs=standoffs, **kwargs)
     print(f"[charge {shell}] done: {ds.attrs.get('n_steps', '?')} steps, t_end={ds.attrs.get('t_end', '?')} s, "
           f"{time.perf_counter() - t0:.1f} s", file=log, flush=True)
-    effective = dict(scene="charge", shell=shell, standoffs=standoffs, **smk.params.run,
-                     sandsim_version=smk.params.sandsim_version, physics_hash=smk.params.physics_hash)
+    effective = smk.params.inputs
     ds.attrs.update(io.provenance_attrs(f"sandsim {shell} charge (Deshpande et al. 2009, section 5)"))
     ds.attrs.update(config_hash=io.config_hash(effective), config=json.dumps(effective, sort_keys=True),
-                    physics_hash=smk.params.physics_hash)
+                    physics_hash=effective["physics_hash"])
     io.write_netcdf(study.compress(ds), smk.output.run)
 
 
 if __name__ == "__main__":
-    with open(snakemake.log[0], "w") as _log:  # noqa: F821
-        sys.stderr = _log
-        main(snakemake, _log)  # noqa: F821
+    from _joblog import run_logged
+
+    run_logged(main, snakemake)  # noqa: F821 (injected by Snakemake)

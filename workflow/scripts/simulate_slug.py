@@ -1,12 +1,13 @@
 """Run one chunk of slug grid points with sandsim.run_slug and write them as one netCDF file.
 
-Snakemake passes the chunk in the wildcards (rho_init, e, v0s = "100_200_300"), the run
-settings in params.run, and the v0 values whose profiles are kept in params.profile_v0.
-One progress line per grid point goes to the log.
+Snakemake passes everything the chunk is computed from in params.inputs: the grid values
+(rho_init, e, v0), the v0 values whose profiles are kept (profile_v0), the mesh, the solver
+settings, the sandsim version and the physics hash.  The file records them (attributes
+``config`` and ``config_hash``), so a chunk says what it holds and the workflow can tell when
+it no longer matches the config.  One progress line per grid point goes to the log.
 """
 
 import json
-import sys
 import time
 
 
@@ -14,12 +15,12 @@ def main(smk, log):
     import sandsim
     from sandsim import io, study
 
-    rho_init = float(smk.wildcards.rho_init)
-    e = float(smk.wildcards.e)
-    v0s = study.parse_values(smk.wildcards.v0s)
-    run = smk.params.run
+    run = smk.params.inputs
+    rho_init, e, v0s = float(run["rho_init"]), float(run["e"]), [float(v) for v in run["v0"]]
+    if v0s != study.parse_values(smk.wildcards.v0s):
+        raise ValueError(f"params.inputs v0={v0s} do not match the chunk's file name v0~{smk.wildcards.v0s}")
     settings = sandsim.SolverSettings(**run["solver"])
-    profile_v0 = {float(v) for v in smk.params.profile_v0}
+    profile_v0 = {float(v) for v in run["profile_v0"]}
     tag = f"slug rho_init={study.format_value(rho_init)} e={study.format_value(e)}"
     print(f"[{tag}] {len(v0s)} point(s): v0 = {smk.wildcards.v0s.replace('_', ', ')} m/s; "
           f"n_elements={run['n_elements']}, solver={run['solver']}, sandsim {sandsim.__version__}",
@@ -37,14 +38,13 @@ def main(smk, log):
               f"{time.perf_counter() - t0:.2f} s", file=log, flush=True)
 
     out = study.slug_runs_to_dataset(runs, profile_points=[(rho_init, e, v) for v in sorted(profile_v0)])
-    effective = dict(scene="slug", rho_init=rho_init, e=e, v0=v0s, profile_v0=sorted(profile_v0), **run,
-                     sandsim_version=smk.params.sandsim_version, physics_hash=smk.params.physics_hash)
+    effective = run
     out.attrs.update(io.provenance_attrs("sandsim slug impact on a rigid target, one chunk of the study grid "
                                          "(Deshpande et al. 2009, section 4)"))
     out.attrs.update(
         config_hash=io.config_hash(effective),
         config=json.dumps(effective, sort_keys=True),
-        physics_hash=smk.params.physics_hash,
+        physics_hash=run["physics_hash"],
         **{f"solver_{key}": value for key, value in run["solver"].items()},
     )
     io.write_netcdf(study.compress(out), smk.output.chunk)
@@ -53,6 +53,6 @@ def main(smk, log):
 
 
 if __name__ == "__main__":
-    with open(snakemake.log[0], "w") as _log:  # noqa: F821 (injected by Snakemake)
-        sys.stderr = _log
-        main(snakemake, _log)  # noqa: F821
+    from _joblog import run_logged
+
+    run_logged(main, snakemake)  # noqa: F821 (injected by Snakemake)

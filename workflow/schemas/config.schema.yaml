@@ -54,8 +54,8 @@ properties:
         description: >
           Number of elements in the slug, in [2, 30000) (default 240, chosen by the work-precision
           study for 1 % accuracy in every quantity of interest; the paper used 120). The library
-          accepts up to 10^6, but the stable time step shrinks with the element size, so a run of
-          30000 elements or more takes hours per grid point: that is the study's limit.
+          accepts up to 10^6, but the cost of a run grows about as the square of the count (more
+          elements, each with a shorter stable step): 30000 is the study's practical limit.
         type: integer
         minimum: 2
         exclusiveMaximum: 30000
@@ -125,8 +125,9 @@ properties:
         description: >
           Gauge stand-offs s [m] from the surface of the undeformed shell (exact decimals), each in
           (0, 3]. Farther gauges are not passed by the sand within the charge scene's time limit
-          (20 ms; a wet charge reaches 5 m after 16 ms and fails at 10 m), and the bare charge's
-          air mesh grows with the farthest gauge.
+          (20 ms: a wet shell passes a gauge at 5 m after 16 ms and stops with an error at 10 m),
+          and the bare charge's air mesh grows with the farthest gauge (a 3 m gauge takes about
+          ten minutes).
         type: array
         minItems: 1
         uniqueItems: true

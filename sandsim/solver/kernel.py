@@ -326,7 +326,14 @@ def _implicit_on(settings, bodies):
     return settings[S_IMPLICIT_BAGNOLD] != 0.0 and settings[S_SPHERICAL] == 0.0 and bodies.first_el.shape[0] == 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _refresh_inverse_masses(nodes, n_nodes):
+    """1/m of the first ``n_nodes`` nodes (after the masses changed)."""
+    for i in range(n_nodes):
+        nodes.inv_mass[i] = 1.0 / nodes.mass[i]
+
+
+@njit(cache=True, inline="always")
 def _deposit(bins, row, t0, t1, t_bin, rate):
     """Add ∫ rate dt over [t0, t1] to the bins it overlaps (no aliasing)."""
     k0 = int(t0 / t_bin)
@@ -348,7 +355,7 @@ def _deposit(bins, row, t0, t1, t_bin, rate):
 # =============================================================================
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def compute_forces(nodes, elements, n_el, spherical, implicit):
     """Nodal forces from element stresses, compatible with the strain rates (module docstring).
 
@@ -378,7 +385,7 @@ def compute_forces(nodes, elements, n_el, spherical, implicit):
             force[a] += s_r
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _predicted_viscous_step(dt, cfl, nodes, elements, materials, acc, n_el):
     """Shorten ``dt`` where the coming step will itself create a fast compression.
 
@@ -416,7 +423,7 @@ def _predicted_viscous_step(dt, cfl, nodes, elements, materials, acc, n_el):
     return dt
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _coming_accelerations(nodes, elements, bodies, acc, n_nodes):
     """Accelerations the coming step will see; touching contact pairs move together."""
     force = nodes.force
@@ -429,7 +436,7 @@ def _coming_accelerations(nodes, elements, bodies, acc, n_nodes):
             acc[ib] = acc[ia]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def step_size(materials, nodes, elements, bodies, work, settings, t, dt_prev, n_el, n_bins):
     """The global step: CFL × min_j Δt_j (the step formula, module docstring), growth-limited.
 
@@ -476,7 +483,7 @@ def _limits_reached(settings, t, steps):
 # =============================================================================
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def update_momentum(nodes, elements, bodies, work, settings, dt_avg, n_nodes):
     """Central-difference momentum update v^{n+1/2} = v^{n-1/2} + Δt_avg F/m (fixed nodes stay at rest).
 
@@ -501,7 +508,7 @@ def update_momentum(nodes, elements, bodies, work, settings, dt_avg, n_nodes):
             v[i] += dt_avg * nodes.force[i] * nodes.inv_mass[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def move_nodes(nodes, dt, n_nodes):
     """Positions x^{n+1} = x^n + Δt v^{n+1/2}."""
     for i in range(n_nodes):
@@ -513,7 +520,7 @@ def move_nodes(nodes, dt, n_nodes):
 # =============================================================================
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _onset_viscosity(v_star, nodes, elements, materials, n_el, all_elements):
     """Give elements that start compressing in this step their Bagnold viscosity now.
 
@@ -544,7 +551,7 @@ def _onset_viscosity(v_star, nodes, elements, materials, n_el, all_elements):
         mu[k] = bagnold_secant_viscosity(g, materials[m, M_ALPHA], materials[m, M_BETA], rate)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _implicit_bagnold_velocities(nodes, mu, work, n_el, dt_avg, held_node, held_v):
     """Velocities with the Bagnold stress implicit: m (v - v*)/Δt = Σ ±μ (v_b - v_a)/h (planar, one body).
 
@@ -592,7 +599,7 @@ def _implicit_bagnold_velocities(nodes, mu, work, n_el, dt_avg, held_node, held_
         v[i] = tri_d[i] - tri_c[i] * v[i + 1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def implicit_bagnold(materials, nodes, elements, work, settings, dt, dt_avg, n_el):
     """The Bagnold stress (Eqs. 3.15-3.21) implicit in the velocity update, with the wall's hold and release.
 
@@ -631,7 +638,7 @@ def implicit_bagnold(materials, nodes, elements, work, settings, dt, dt_avg, n_e
             v[wall_node] = v_held - reaction * dt_avg / nodes.mass[wall_node]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def book_implicit_bagnold_work(nodes, elements, work, ledger, dt_avg, n_el):
     """Energy the implicit viscous forces removed in this step (Eq. 3.21's dissipation).
 
@@ -654,7 +661,7 @@ def book_implicit_bagnold_work(nodes, elements, work, ledger, dt_avg, n_el):
 # =============================================================================
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _apply_pair_contact(ia, ib, nodes, dt, va_old, vb_old, ledger):
     """Kinematic, momentum-conserving, compression-only contact of node ia (inside) and ib (outside).
 
@@ -679,7 +686,7 @@ def _apply_pair_contact(ia, ib, nodes, dt, va_old, vb_old, ledger):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _apply_wall_contact(nodes, records, work, ledger, settings, t, dt):
     """Kinematic contact of the wall node with the rigid wall at ``S_WALL_X``.
 
@@ -710,7 +717,7 @@ def _apply_wall_contact(nodes, records, work, ledger, settings, t, dt):
         wall[W_LEAVE_T] = t + dt  # the last time the wall was pushed
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def apply_contacts(nodes, elements, bodies, records, work, ledger, settings, t, dt):
     """Kinematic momentum-conserving contacts: body interfaces, then the rigid wall (module docstring)."""
     for bdy in range(bodies.first_el.shape[0] - 1):
@@ -726,93 +733,67 @@ def apply_contacts(nodes, elements, bodies, records, work, ledger, settings, t, 
 
 
 @njit(cache=True, inline="always")
-def _in_free_flight(materials, elements, k, m, vol):
-    """A loose elastic-consolidation sand element that carried no stress, viscosity or q in the last step."""
-    return (materials[m, M_TYPE] == TYPE_GRANULAR and materials[m, M_CONSOLIDATION] == 0.0
-            and vol >= elements.vol0[k] * materials[m, M_CRIT_RATIO] and elements.mu[k] == 0.0
-            and elements.sig_dynamic_r[k] == 0.0 and elements.q[k] == 0.0)
+def _update_gas(materials, m, vol, kin, old):
+    """Ideal gas, Eqs. 5.1-5.2: the time-centred energy update and the pressure; scalars in, scalars out.
 
-
-@njit(cache=True)
-def _update_gas(materials, elements, k, m, vol, kin):
-    """Ideal gas, Eqs. 5.1-5.2: the time-centred energy update, pressure and stress -(p_gas - p_a).
-
-    The viscous heating uses the q that acted in this step's momentum update
-    (compatible with the kinetic energy it removed); a q from a different
-    time level leaves the Noh plateau 6 % low.  An element that has turned to
-    expand gets no q work: a lagged q pushing it open would otherwise drain a
-    rarefied gas below zero energy.  Returns (status, c², a_visc, q).
+    ``old`` = (E, p_gas, q, V, M) of the last step.  The viscous heating uses
+    the q that acted in this step's momentum update (compatible with the
+    kinetic energy it removed); a q from a different time level leaves the
+    Noh plateau 6 % low.  An element that has turned to expand gets no q
+    work: a lagged q pushing it open would otherwise drain a rarefied gas
+    below zero energy.  Returns (status, E_new, p_new, c², a_visc, q).
     """
     vol_mid, dv = kin[0], kin[4]
+    e_old, p_old, q_old, vol_old, mass = old
     gamma = materials[m, M_GAMMA]
     q_lin = materials[m, M_Q_LINEAR]
     q_quad = materials[m, M_Q_QUADRATIC]
-    mass = elements.mass[k]
-    e_old = elements.energy[k]
     q = 0.0
     if dv < 0.0:
         q = _artificial_viscosity(mass / vol_mid, math.sqrt(gas_sound_speed_squared(e_old, gamma)), dv, q_lin, q_quad)
-    q_work = elements.q[k] if vol - elements.vol[k] < 0.0 else 0.0
-    e_new = gas_energy_update(e_old, elements.p_gas[k], q_work, elements.vol[k], vol, mass, gamma)
+    q_work = q_old if vol - vol_old < 0.0 else 0.0
+    e_new = gas_energy_update(e_old, p_old, q_work, vol_old, vol, mass, gamma)
     if not (e_new >= 0.0):
-        return (STATUS_NAN if e_new != e_new else STATUS_NEGATIVE_ENERGY), 0.0, 0.0, q
+        return (STATUS_NAN if e_new != e_new else STATUS_NEGATIVE_ENERGY), e_new, 0.0, 0.0, 0.0, q
     p_new = gas_pressure(mass / vol, e_new, gamma)
-    elements.energy[k] = e_new
-    elements.p_gas[k] = p_new
-    sig = -(p_new - materials[m, M_P_AMBIENT])
-    elements.sig_r[k] = sig
-    elements.sig_t[k] = sig
     c2 = gas_sound_speed_squared(e_new, gamma)
     visc_a = _viscous_speed(math.sqrt(c2), dv, q_lin, q_quad) if dv < 0.0 else 0.0
-    return STATUS_RUNNING, c2, visc_a, q
+    return STATUS_RUNNING, e_new, p_new, c2, visc_a, q
 
 
-@njit(cache=True)
-def _dynamic_stress(materials, elements, ledger, k, m, vol, kin, dt, implicit):
-    """Bagnold dynamic stress, Eqs. 3.13-3.21, at the mid-step rates; books the dissipation of the last one.
-
-    The dissipation is the work of the dynamic stresses actually applied
-    during this step (computed from the previous rates), so the ledger
-    measures the discrete system, not an idealisation of it; the implicit
-    update books its own (:func:`book_implicit_bagnold_work`).  Sets the
-    secant viscosity σ_r/ε̇_r for the implicit update.  Returns (σ_r, σ_t, tangent).
-    """
-    vol_mid, d_kk, d_t, d_r = kin[0], kin[1], kin[2], kin[3]
-    if not implicit:
-        ledger[E_BAGNOLD] += (elements.sig_dynamic_r[k] * d_r + 2.0 * elements.sig_dynamic_t[k] * d_t) * vol_mid * dt
-    ledger[E_VISCOSITY_SAND] += -elements.q[k] * d_kk * vol_mid * dt
-    sig_r = 0.0
-    sig_t = 0.0
-    tangent = 0.0
+@njit(cache=True, inline="always")
+def _dynamic_stress(materials, m, vol, vol0, kin):
+    """Bagnold dynamic stress, Eqs. 3.13-3.21, at the mid-step rates: (σ_r, σ_t, tangent), zero unless ε̇_f > 0."""
+    d_kk, d_t, d_r = kin[1], kin[2], kin[3]
     alpha = materials[m, M_ALPHA]
     beta = materials[m, M_BETA]
     if bagnold_flow_rate(d_r, d_t, d_kk, alpha, beta) > 0.0:
-        g = _element_g(materials, m, vol, elements.vol0[k])
+        g = _element_g(materials, m, vol, vol0)
         sig_r, sig_t, power, tangent = bagnold_stress(d_r, d_t, g, alpha, beta)
-    elements.sig_dynamic_r[k] = sig_r
-    elements.sig_dynamic_t[k] = sig_t
-    elements.mu[k] = sig_r / d_r if (d_r < 0.0 and sig_r < 0.0) else 0.0
-    return sig_r, sig_t, tangent
+        return sig_r, sig_t, tangent
+    return 0.0, 0.0, 0.0
 
 
-@njit(cache=True)
-def _consolidation(materials, elements, ledger, k, m, vol, kin, dt):
+@njit(cache=True, inline="always")
+def _consolidation(materials, m, vol, vol0, kin, dt, sig_consolidation):
     """Consolidation stress (elastic Eq. 3.23, or Drucker-Prager App. B1) and the wave modulus for the step.
 
     The elastic limit is kept for an element that could reconsolidate within
     the step: an element just expanded past ρ̄_crit has no stiffness, and if
     the step then jumped, the next recompression would overshoot deep into
-    the κ branch.  Returns (σ_r, σ_t, modulus or 0, active) with ``active``
-    when the element is consolidated beyond round-off-level strain.
+    the κ branch.  ``sig_consolidation`` is the Drucker-Prager stress of the
+    last step.  Returns (consolidated, active, σ_r, σ_t, modulus or 0,
+    plastic work), ``active`` when consolidated beyond round-off-level strain.
     """
     vol_mid, d_kk, d_t, d_r = kin[0], kin[1], kin[2], kin[3]
-    vol_crit = elements.vol0[k] * materials[m, M_CRIT_RATIO]
+    vol_crit = vol0 * materials[m, M_CRIT_RATIO]
     consolidated = vol < vol_crit
     near = (not consolidated) and (vol - vol_crit < -2.0 * d_kk * vol * dt)
     sig_r = 0.0
     sig_t = 0.0
     active = False
     modulus = 0.0
+    plastic_work = 0.0
     if materials[m, M_CONSOLIDATION] == 0.0:
         if consolidated:
             sig_r = consolidation_stress(vol, vol_crit, materials[m, M_KAPPA])
@@ -823,46 +804,25 @@ def _consolidation(materials, elements, ledger, k, m, vol, kin, dt):
     else:
         if consolidated:
             sig_r, sig_t, work = dp_update(
-                d_r, d_t, dt, elements.sig_consolidation_r[k], elements.sig_consolidation_t[k], materials[m, M_DP_E],
-                materials[m, M_DP_NU], materials[m, M_DP_SIGMA0], materials[m, M_DP_FRICTION],
-                materials[m, M_DP_EPS0], materials[m, M_DP_M],
+                d_r, d_t, dt, sig_consolidation[0], sig_consolidation[1], materials[m, M_DP_E], materials[m, M_DP_NU],
+                materials[m, M_DP_SIGMA0], materials[m, M_DP_FRICTION], materials[m, M_DP_EPS0], materials[m, M_DP_M],
             )
-            ledger[E_PLASTIC] += work * vol_mid
+            plastic_work = work * vol_mid
             active = True
-        elements.sig_consolidation_r[k] = sig_r
-        elements.sig_consolidation_t[k] = sig_t
         if consolidated or near:
             modulus = materials[m, M_DP_MODULUS]
-    return sig_r, sig_t, modulus, active, consolidated
+    return consolidated, active, sig_r, sig_t, modulus, plastic_work
 
 
-@njit(cache=True)
-def _update_granular(materials, elements, ledger, k, m, vol, kin, dt, implicit, implicit_now):
-    """Granular sand, Eq. 3.22: Bagnold dynamic stress plus consolidation stress, q and the step terms.
-
-    Returns (active, c², a_visc, q).  With ``implicit_now`` the Bagnold
-    tangent leaves the step formula (the implicit update is stable without it).
-    """
-    thickness, dv = kin[5], kin[4]
-    rho_mix = elements.mass[k] / vol
-    sig_r, sig_t, tangent = _dynamic_stress(materials, elements, ledger, k, m, vol, kin, dt, implicit)
-    sc_r, sc_t, modulus, active, consolidated = _consolidation(materials, elements, ledger, k, m, vol, kin, dt)
-    if consolidated:
-        sig_r += sc_r
-        sig_t += sc_t
-    c2 = modulus / rho_mix if modulus != 0.0 else 0.0
+@njit(cache=True, inline="always")
+def _sand_viscosity_and_speed(materials, m, rho_mix, c2, dv):
+    """Artificial viscosity q and its step term in the sand (VNR + Landshoff, only where asked for)."""
     q_lin = materials[m, M_Q_LINEAR]
     q_quad = materials[m, M_Q_QUADRATIC]
-    q = 0.0
-    visc_a = 0.0
     if dv < 0.0 and (q_lin > 0.0 or q_quad > 0.0):
-        q = _artificial_viscosity(rho_mix, math.sqrt(c2), dv, q_lin, q_quad)
-        visc_a = _viscous_speed(math.sqrt(c2), dv, q_lin, q_quad)
-    elements.sig_r[k] = sig_r
-    elements.sig_t[k] = sig_t
-    if not implicit_now:
-        visc_a += tangent / (rho_mix * thickness)
-    return active, c2, visc_a, q
+        return (_artificial_viscosity(rho_mix, math.sqrt(c2), dv, q_lin, q_quad),
+                _viscous_speed(math.sqrt(c2), dv, q_lin, q_quad))
+    return 0.0, 0.0
 
 
 @njit(cache=True, inline="always")
@@ -874,59 +834,118 @@ def _element_step(thickness, visc_a, c2, rate, limit):
     return step
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _update_granular(materials, m, vol, kin, old, dt, implicit_now):
+    """Granular sand, Eq. 3.22: Bagnold dynamic stress plus consolidation stress, q and the step terms.
+
+    Scalars in, scalars out: ``old`` = (V0, M, σ^c_r, σ^c_t) of the last
+    step.  With ``implicit_now`` the Bagnold tangent leaves the step formula
+    (the implicit update is stable without it).  Returns ((σ_r, σ_t),
+    (σ^D_r, σ^D_t, μ), (σ^c_r, σ^c_t, plastic work), (consolidated, active,
+    c², a_visc, q)).
+    """
+    vol0, mass, sc_r_old, sc_t_old = old
+    d_r, dv, thickness = kin[3], kin[4], kin[5]
+    rho_mix = mass / vol
+    sig_r, sig_t, tangent = _dynamic_stress(materials, m, vol, vol0, kin)
+    # secant viscosity of the uniaxial Bagnold stress, σ_r = μ ε̇_r (implicit update)
+    mu = sig_r / d_r if (d_r < 0.0 and sig_r < 0.0) else 0.0
+    dynamic = (sig_r, sig_t, mu)
+    consolidated, active, sc_r, sc_t, modulus, plastic_work = _consolidation(materials, m, vol, vol0, kin, dt,
+                                                                             (sc_r_old, sc_t_old))
+    if consolidated:
+        sig_r += sc_r
+        sig_t += sc_t
+    c2 = modulus / rho_mix if modulus != 0.0 else 0.0
+    q, visc_a = _sand_viscosity_and_speed(materials, m, rho_mix, c2, dv)
+    if not implicit_now:
+        visc_a += tangent / (rho_mix * thickness)
+    return (sig_r, sig_t), dynamic, (sc_r, sc_t, plastic_work), (consolidated, active, c2, visc_a, q)
+
+
+@njit(cache=True, inline="always")
+def _book_granular_work(ledger, kin, dt, implicit, dynamic_old, q_old):
+    """Dissipation in the sand: the work of the Bagnold stress and q actually applied during this step.
+
+    Computed from the previous step's stresses, so the ledger measures the
+    discrete system, not an idealisation of it; the implicit update books
+    the Bagnold work itself (:func:`book_implicit_bagnold_work`).
+    """
+    vol_mid, d_kk, d_t, d_r = kin[0], kin[1], kin[2], kin[3]
+    if not implicit:
+        ledger[E_BAGNOLD] += (dynamic_old[0] * d_r + 2.0 * dynamic_old[1] * d_t) * vol_mid * dt
+    ledger[E_VISCOSITY_SAND] += -q_old * d_kk * vol_mid * dt
+
+
+@njit(cache=True, inline="always")
 def update_elements(materials, nodes, elements, ledger, settings, dt, implicit, implicit_now, n_el):
     """Strain rates (compatible spherical discretisation), constitutive update and stable step of every element.
 
     Each material type has its own update (:func:`_update_gas`,
-    :func:`_update_granular`).  Returns (status, any_active): whether some
-    granular element is consolidated and so still stores elastic energy
-    (the slug's stop test).
+    :func:`_update_granular`).  Returns (status, any_active):
+    whether some granular element is consolidated and so still stores
+    elastic energy (the slug's stop test).
     """
     spherical = settings[S_SPHERICAL] != 0.0
     volume_limit = settings[S_VOLUME_LIMIT]
     skip_free_flight = settings[S_SKIP_FREE_FLIGHT] != 0.0
-    x = nodes.x
-    v = nodes.v
+    x, v, el = nodes.x, nodes.v, elements
+    left, mat, mass, vol0, vol_now, energy, p_gas = el.left, el.mat, el.mass, el.vol0, el.vol, el.energy, el.p_gas
+    sig_r, sig_t, q_now, mu, dt_stable = el.sig_r, el.sig_t, el.q, el.mu, el.dt
+    sig_dynamic_r, sig_dynamic_t = el.sig_dynamic_r, el.sig_dynamic_t
+    sig_consolidation_r, sig_consolidation_t = el.sig_consolidation_r, el.sig_consolidation_t
     any_active = False
     for k in range(n_el):
-        a = elements.left[k]
-        xa = x[a]
-        xb = x[a + 1]
-        va = v[a]
-        vb = v[a + 1]
+        a = left[k]
+        xa, xb, va, vb = x[a], x[a + 1], v[a], v[a + 1]
         thickness = xb - xa
         if not (thickness > 0.0):
             return (STATUS_NAN if thickness != thickness else STATUS_INVERTED), any_active
         vol = _element_volume(xa, xb, spherical)
-        m = elements.mat[k]
-        if skip_free_flight and not spherical and va <= vb and _in_free_flight(materials, elements, k, m, vol):
-            # loose, not compressing, and no stress applied in the last step:
-            # no stress, no dissipation and no stiffness to check
-            elements.sig_r[k] = 0.0
-            elements.sig_t[k] = 0.0
-            elements.sig_dynamic_t[k] = 0.0
-            elements.vol[k] = vol
-            elements.dt[k] = volume_limit * thickness / (vb - va) if vb > va else 1e300
+        m = mat[k]
+        if (skip_free_flight and not spherical and va <= vb and materials[m, M_TYPE] == TYPE_GRANULAR
+                and materials[m, M_CONSOLIDATION] == 0.0 and vol >= vol0[k] * materials[m, M_CRIT_RATIO]
+                and mu[k] == 0.0 and sig_dynamic_r[k] == 0.0 and q_now[k] == 0.0):
+            # free flight: loose, not compressing, and no stress applied in the
+            # last step, so no stress, no dissipation and no stiffness to check
+            sig_r[k] = 0.0
+            sig_t[k] = 0.0
+            sig_dynamic_t[k] = 0.0
+            vol_now[k] = vol
+            dt_stable[k] = volume_limit * thickness / (vb - va) if vb > va else 1e300
             continue
         vol_mid, d_kk, d_t, d_r = _mid_step_rates(xa, xb, va, vb, dt, spherical)
         kin = (vol_mid, d_kk, d_t, d_r, vb - va, thickness)
         limit = volume_limit
         if materials[m, M_TYPE] == TYPE_GAS:
-            status, c2, visc_a, q = _update_gas(materials, elements, k, m, vol, kin)
+            status, e_new, p_new, c2, visc_a, q = _update_gas(materials, m, vol, kin,
+                                                              (energy[k], p_gas[k], q_now[k], vol_now[k], mass[k]))
             if status != STATUS_RUNNING:
                 return status, any_active
+            energy[k] = e_new
+            p_gas[k] = p_new
+            sig_r[k] = -(p_new - materials[m, M_P_AMBIENT])
+            sig_t[k] = sig_r[k]
         else:
-            active, c2, visc_a, q = _update_granular(materials, elements, ledger, k, m, vol, kin, dt, implicit,
-                                                     implicit_now)
+            _book_granular_work(ledger, kin, dt, implicit, (sig_dynamic_r[k], sig_dynamic_t[k]), q_now[k])
+            stress, dynamic, consolidation, step_terms = _update_granular(
+                materials, m, vol, kin, (vol0[k], mass[k], sig_consolidation_r[k], sig_consolidation_t[k]), dt,
+                implicit_now)
+            sig_r[k], sig_t[k] = stress
+            sig_dynamic_r[k], sig_dynamic_t[k], mu[k] = dynamic
+            consolidated, active, c2, visc_a, q = step_terms
+            if materials[m, M_CONSOLIDATION] != 0.0:
+                sig_consolidation_r[k], sig_consolidation_t[k] = consolidation[0], consolidation[1]
+                if consolidated:
+                    ledger[E_PLASTIC] += consolidation[2]
             any_active = any_active or active
             if c2 > 0.0:
                 # consolidated (or about to be): the elastic branch is stiff, so
                 # a compression is resolved over several steps
                 limit = 0.1 * volume_limit
-        elements.q[k] = q
-        elements.vol[k] = vol
-        elements.dt[k] = _element_step(thickness, visc_a, c2, abs(d_kk), limit)
+        q_now[k] = q
+        vol_now[k] = vol
+        dt_stable[k] = _element_step(thickness, visc_a, c2, abs(d_kk), limit)
     return STATUS_RUNNING, any_active
 
 
@@ -935,7 +954,7 @@ def update_elements(materials, nodes, elements, ledger, settings, dt, implicit, 
 # =============================================================================
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _merge_elements(materials, nodes, elements, bodies, gauges, ledger, k, n_el):
     """Merge element k with element k+1 (same body), removing their shared node.
 
@@ -976,7 +995,7 @@ def _merge_elements(materials, nodes, elements, bodies, gauges, ledger, k, n_el)
     _close_gaps(nodes, elements, bodies, gauges, k, n_el)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _merge_node(nodes, n, share_a):
     """Give node n's mass and momentum to its neighbours (``share_a`` to the inner one); return the KE lost.
 
@@ -1001,7 +1020,7 @@ def _merge_node(nodes, n, share_a):
     return ke_before - ke_after
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _close_gaps(nodes, elements, bodies, gauges, k, n_el):
     """After merging k and k+1: elements after k+1 shift down by one, nodes after the shared one by one."""
     el = elements
@@ -1033,7 +1052,7 @@ def _close_gaps(nodes, elements, bodies, gauges, k, n_el):
             gauges.state[G_CURSOR, g] -= 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def merge_thin_elements(materials, nodes, elements, bodies, gauges, ledger, settings, n_el):
     """Merge each element whose CFL × stable step fell below ``S_MERGE_DT`` into a neighbour of its body.
 
@@ -1065,8 +1084,7 @@ def merge_thin_elements(materials, nodes, elements, bodies, gauges, ledger, sett
                 _merge_elements(materials, nodes, elements, bodies, gauges, ledger, inner, n_el)
                 n_el -= 1
                 merges += 1.0
-                n_nodes = n_el + n_bodies
-                nodes.inv_mass[:n_nodes] = 1.0 / nodes.mass[:n_nodes]
+                _refresh_inverse_masses(nodes, n_el + n_bodies)
         k += 1
     return n_el, merges
 
@@ -1076,7 +1094,7 @@ def merge_thin_elements(materials, nodes, elements, bodies, gauges, ledger, sett
 # =============================================================================
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _gauge_element(r_g, x, left, k_first, k_last, cursor):
     """Element of a body containing radius r_g (searching from a cursor), or -1."""
     if r_g < x[left[k_first]] or r_g > x[left[k_last] + 1]:
@@ -1089,7 +1107,7 @@ def _gauge_element(r_g, x, left, k_first, k_last, cursor):
     return k
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _gauge_sample(materials, nodes, elements, bodies, gauges, settings, gi, n_el):
     """What gauge ``gi`` sees: (element or -1, first element of its body, mass inside r_g, velocity, p_s).
 
@@ -1138,7 +1156,7 @@ def _gauge_sample(materials, nodes, elements, bodies, gauges, settings, gi, n_el
     return k, k_first, gauges.state[G_MASS_INSIDE, gi], 0.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def record_gauges(materials, nodes, elements, bodies, gauges, settings, t_old, dt, n_el):
     """Eulerian stations: the momentum that crosses r_g in the step is Δm v_g plus p_s Δt (Eqs. 5.3-5.7).
 
@@ -1187,7 +1205,7 @@ def record_gauges(materials, nodes, elements, bodies, gauges, settings, t_old, d
                 state[G_T_DEPARTURE, gi] = t
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _snapshot(materials, nodes, elements, records, t, n_el):
     """Profiles at time t on the original elements: relative density (sand, Eq. 3.24) or density (gas)."""
     s = records.snap_count[0]
@@ -1210,7 +1228,7 @@ def _snapshot(materials, nodes, elements, records, t, n_el):
     records.snap_count[0] = s + 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _air_shock_radius(nodes, elements, k_first, k_last):
     """The air shock: centre of the element of peak gas pressure."""
     p_best = -1.0
@@ -1222,7 +1240,7 @@ def _air_shock_radius(nodes, elements, k_first, k_last):
     return r_best
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def record_fronts(materials, nodes, elements, bodies, records, settings, t_old, t, n_el):
     """Fronts (gas edge, trailing and leading edge of the outer body, air shock) at the end of each completed bin,
     and a snapshot every ``S_SNAP_EVERY`` bins."""
@@ -1248,7 +1266,7 @@ def record_fronts(materials, nodes, elements, bodies, records, settings, t_old, 
             _snapshot(materials, nodes, elements, records, t, n_el)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def record_step(materials, nodes, elements, bodies, gauges, records, settings, t_old, dt, n_el):
     """All records of the step from ``t_old`` to ``t_old + dt``: the wall's second-node time, gauges, fronts
     and snapshots."""
@@ -1268,7 +1286,7 @@ def record_step(materials, nodes, elements, bodies, gauges, records, settings, t
 # =============================================================================
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _slug_done(materials, nodes, elements, records, settings, steps, any_active, n_el, n_nodes):
     """The slug has left the target for good, or has come to rest on it.
 
@@ -1305,7 +1323,7 @@ def _slug_done(materials, nodes, elements, records, settings, steps, any_active,
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _every_gauge(gauges, row, undone):
     """Whether no gauge still holds ``undone`` in state row ``row`` (a negative time, or 0 for a flag)."""
     for gi in range(gauges.r.shape[0]):
@@ -1315,7 +1333,7 @@ def _every_gauge(gauges, row, undone):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def stop_test(materials, nodes, elements, gauges, records, settings, steps, any_active, n_el, n_nodes):
     """The scene's stop criterion (``S_STOP_MODE``): ``STATUS_DONE`` once met, else ``STATUS_RUNNING``.
 
@@ -1334,7 +1352,7 @@ def stop_test(materials, nodes, elements, gauges, records, settings, steps, any_
     return STATUS_DONE if done else STATUS_RUNNING
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def nan_guard(nodes, steps, n_nodes):
     """Every 256 steps, a cheap finiteness check of the nodal state: ``STATUS_NAN`` or ``STATUS_RUNNING``."""
     if steps % 256.0 == 0.0:
@@ -1349,11 +1367,18 @@ def nan_guard(nodes, steps, n_nodes):
 # =============================================================================
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def advance(materials, nodes, elements, bodies, gauges, records, work, settings, clock, ledger):
     """Advance the solution until a stop criterion, the time limit or a full buffer.
 
-    One step is the sequence of stages in the module docstring.  Bins: bin k
+    One step is the sequence of stages in the module docstring; every stage
+    is inlined here (``inline="always"``).  The loop is compiled without
+    numba's reference-counting runtime (``_nrt=False``): it allocates nothing
+    (all buffers come from the caller, who holds them for the call), and
+    with reference counting every array taken out of a state structure in an
+    inlined stage costs an atomic increment and decrement per use, which
+    made an element-step about 17 times dearer than with the arrays passed
+    one by one.  Bins: bin k
     covers [k t_bin, (k+1) t_bin).  ``records.wall_bins[0, k]`` holds the wall
     impulse; ``gauges.bins[3 g + 0/1/2, k]`` hold ∫p_s dt, ∫p_d dt and the
     mass flux ∫ρ v dt through the gauge; ``records.front_bins[f, k]`` the
@@ -1368,7 +1393,7 @@ def advance(materials, nodes, elements, bodies, gauges, records, work, settings,
     steps = clock[C_STEPS]
     n_el = int(clock[C_N_ELEMENTS])
     n_merges = clock[C_N_MERGES]
-    nodes.inv_mass[: n_el + n_bodies] = 1.0 / nodes.mass[: n_el + n_bodies]
+    _refresh_inverse_masses(nodes, n_el + n_bodies)
     status = STATUS_RUNNING
     while status == STATUS_RUNNING:
         n_nodes = n_el + n_bodies

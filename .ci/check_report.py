@@ -64,7 +64,8 @@ def check_report(report, figures_dir, shots=None):
                 image = page.locator(f"img[src*='filename={name}.png']")
                 try:
                     image.wait_for(state="visible", timeout=10_000)
-                    size = image.evaluate("e => e.complete ? [e.naturalWidth, e.naturalHeight, e.clientWidth] : [0, 0, 0]")
+                    size = image.evaluate(
+                        "e => e.complete ? [e.naturalWidth, e.naturalHeight, e.clientWidth] : [0, 0, 0]")
                 except Exception as exc:  # a figure that never appears is a failure, named below
                     size = [0, 0, 0]
                     problems.append(f"{category} / {name}: no image shown ({type(exc).__name__})")

@@ -38,7 +38,7 @@ def config_hash(config):
 
 def provenance_attrs(title, history=None):
     """CF-1.10 global attributes shared by every sandsim dataset."""
-    now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
     return {
         "Conventions": "CF-1.10",
         "title": title,

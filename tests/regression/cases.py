@@ -210,7 +210,7 @@ def compare(stored, new, rtol=RTOL):
             continue
         a = a.astype(np.float64)
         b = b.astype(np.float64)
-        fa, fb = np.isfinite(a), np.isfinite(b)
+        fa = np.isfinite(a)
         # NaN where NaN was, +inf / -inf where the same infinity was
         bad = (np.isnan(a) != np.isnan(b)) | (np.isinf(a) != np.isinf(b)) | (np.isinf(a) & (a != b))
         if np.any(bad):

@@ -125,7 +125,8 @@ def main(argv=None):
     commit = git("rev-parse", "HEAD")
     if args.pristine:
         with tempfile.TemporaryDirectory(prefix="sandsim-regression-") as tmp:
-            archive = subprocess.run(["git", "archive", commit, "sandsim"], cwd=REPO, check=True, capture_output=True).stdout
+            archive = subprocess.run(["git", "archive", commit, "sandsim"], cwd=REPO, check=True,
+                                     capture_output=True).stdout
             subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
             env = dict(os.environ, PYTHONPATH=tmp + os.pathsep + os.environ.get("PYTHONPATH", ""))
             cmd = [sys.executable, __file__, "--allow-dirty", "--source-note", f"git archive {commit} sandsim"]
@@ -137,7 +138,8 @@ def main(argv=None):
 
     if args.source_note:
         note = args.source_note
-        if not Path(sandsim.__file__).resolve().is_relative_to(Path(os.environ["PYTHONPATH"].split(os.pathsep)[0]).resolve()):
+        export_root = Path(os.environ["PYTHONPATH"].split(os.pathsep)[0]).resolve()
+        if not Path(sandsim.__file__).resolve().is_relative_to(export_root):
             raise SystemExit(f"expected sandsim from the export, imported {sandsim.__file__}")
     elif sandsim_source_is_checkout():
         dirty = git("status", "--porcelain", "--", "sandsim")

@@ -16,11 +16,10 @@ The cases and the comparison are in ``cases.py``; ``generate.py`` writes the
 data (``--check`` prints the per-variable table without writing).
 """
 
-import numpy as np
-import pytest
-
 import cases
 import generate
+import numpy as np
+import pytest
 
 CASE_NAMES = list(cases.CASES)
 

@@ -215,3 +215,43 @@ def main(argv=None):
 
 if __name__ == "__main__":
     main()
+
+
+def largest_error(values, reference):
+    """Largest relative error over the gauges of each of p_so_peak, t_arrival and i_so against ``reference``."""
+    return {name: float(np.max(np.abs(np.asarray(values[name]) / np.asarray(reference[name]["estimate"]) - 1.0)))
+            for name in ("p_so_peak", "t_arrival", "i_so")}
+
+
+def side_by_side(reference, fv_cells=(2.5e-4, 1.25e-4, 6.25e-5), sandsim_meshes=(None,), repeats=1):
+    """Both solvers on the same problem in one process: cost and largest error against ``reference``.
+
+    ``reference``: the peer's converged values (:func:`converged_reference`,
+    e.g. the stored JSON). ``sandsim_meshes``: keyword dicts for
+    :func:`sandsim.run_charge` (None: its defaults). Returns rows (solver, mesh,
+    wall time [s], steps, cells, errors); sandsim's time is its solver time
+    (compilation excluded, warm), the peer's the whole PyClaw run.
+    """
+    import sandsim
+
+    rows = []
+    sandsim.run_charge("bare", n_elements_gas=20, n_elements_air=200, stop="time", t_end=2e-5)  # compile
+    for mesh in sandsim_meshes:
+        times = []
+        for _ in range(repeats):
+            ds = sandsim.run_charge("bare", **(mesh or {}))
+            times.append(float(ds.attrs["wall_time_s"]))
+        values = {"p_so_peak": ds["p_so_peak"].values, "i_so": ds["i_so"].values,
+                  "t_arrival": ds["t_so_arrival"].values if "t_so_arrival" in ds else ds["t_arrival"].values}
+        rows.append(dict(solver="sandsim", mesh=mesh or "defaults", wall_time_s=float(np.median(times)),
+                         n_steps=int(ds.attrs["n_steps"]), n_cells=int(ds.attrs["n_elements"]),
+                         errors=largest_error(values, reference)))
+    for h in fv_cells:
+        times = []
+        for _ in range(repeats):
+            r = run_bare_fv(h)
+            times.append(r.wall_time_s)
+        values = {"p_so_peak": r.p_so_peak, "t_arrival": r.t_arrival, "i_so": r.i_so}
+        rows.append(dict(solver="PyClaw", mesh=f"{h * 1e3:g} mm", wall_time_s=float(np.median(times)),
+                         n_steps=r.n_steps, n_cells=r.n_cells, errors=largest_error(values, reference)))
+    return rows

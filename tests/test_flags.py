@@ -8,17 +8,22 @@ import pytest
 from sandsim.scenes import flags
 
 
-def test_a_single_hump_has_roughness_one_whatever_its_shape():
+def test_a_single_hump_has_total_variation_ratio_one_whatever_its_shape():
     t = np.linspace(0.0, 1.0, 201)
-    assert flags.trace_roughness(np.sin(math.pi * t)) == pytest.approx(1.0, rel=1e-12)
+    assert flags.total_variation_ratio(np.sin(math.pi * t)) == pytest.approx(1.0, rel=1e-12)
     spike_on_plateau = np.r_[0.0, 27.0, np.ones(100), 0.0]
-    assert flags.trace_roughness(spike_on_plateau) == pytest.approx(1.0, rel=1e-12)
-    assert flags.trace_roughness(np.ones(50)) == pytest.approx(1.0, rel=1e-12)
+    assert flags.total_variation_ratio(spike_on_plateau) == pytest.approx(1.0, rel=1e-12)
+    assert flags.total_variation_ratio(np.tile([0.0, 4.0], 50)) == pytest.approx(50.0, rel=1e-12)
 
 
-def test_a_rattling_trace_is_rough():
-    rattle = np.tile([0.0, 4.0], 50)  # swings 0 to 4x its mean, 50 times
-    assert flags.trace_roughness(rattle) == pytest.approx(50.0, rel=1e-12)
+def test_smooth_traces_are_not_rough_and_a_rattle_is():
+    t = np.linspace(0.0, 1.0, 601)
+    assert flags.trace_roughness(np.ones(50)) == 0.0
+    assert flags.trace_roughness(np.sin(math.pi * t)) < 0.01
+    ringing = 1.0 + 0.03 * np.sin(2 * math.pi * 100 * t)  # ±3 % ringing on a plateau
+    assert flags.trace_roughness(ringing) < 0.1
+    rattle = np.tile([0.0, 4.0], 50)  # swings 0 to 4x its mean
+    assert flags.trace_roughness(rattle) == pytest.approx(2.0, rel=1e-12)
     assert flags.quality_flag(roughness=flags.trace_roughness(rattle)) == 1
     assert math.isnan(flags.trace_roughness(np.zeros(5)))
 
@@ -35,7 +40,7 @@ def test_plateau_spread():
 
 
 def test_flag_bits_meanings_and_attributes():
-    flag = flags.quality_flag(roughness=3.0, eta=0.18, steps_over_cfl=2.0, spread=0.5)
+    flag = flags.quality_flag(roughness=3.0, eta=0.18, steps_over_cfl=2.0, spread=0.8)
     assert flag == 1 + 2 + 8
     assert flags.flag_meanings_of(flag) == ["rough_trace", "eta_not_small", "plateau_unresolved"]
     assert flags.quality_flag() == 0  # NaN measures set nothing

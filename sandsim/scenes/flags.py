@@ -3,8 +3,10 @@
 Every function takes plain numbers or arrays and returns numbers, so that any
 scene (slug, charges) can use them:
 
-* :func:`trace_roughness` — total variation of a pressure trace over twice its
-  peak: 1 for a single hump (monotone rise, monotone fall), ≫ 1 when it rattles;
+* :func:`trace_roughness` — the rms change of a trace between samples over its
+  mean: ≈ 0 for a smooth trace, ≈ 1 or more when it rattles;
+* :func:`total_variation_ratio` — total variation over twice the peak: 1 for a
+  single hump (monotone rise, monotone fall), > 1 for every extra swing;
 * :func:`cfl_step_estimate` and :func:`steps_over_cfl_minimum` — the steps the
   CFL limit of a reference state alone would need over the run, and the steps
   taken over that number (what the step-growth limit, the viscous and volume
@@ -22,23 +24,42 @@ import math
 
 import numpy as np
 
-ROUGHNESS_LIMIT = 2.0
-"""``rough_trace`` above this trace roughness: the trace swings by more than twice its peak
-beyond a single hump (e.g. an arrival-by-arrival rattle), so its values between
-the rise and the fall are not a usable load history."""
+ROUGHNESS_LIMIT = 0.5
+"""``rough_trace`` above this trace roughness: sample-to-sample swings of half the mean
+(e.g. an arrival-by-arrival rattle), so the trace's values are not a usable load history.
+(The total variation ratio does not separate these: a plateau of 600 samples with ±3 %
+ringing already has a ratio of ~9.)"""
 ETA_LIMIT = 0.1
 """``eta_not_small`` above this η (Eq. A.5): the paper's condition η ≪ 1 for neglecting
 the grain temperature (Bagnold's no-temperature assumption) is marginal or violated."""
 CFL_OVER_LIMIT = 10.0
 """``far_over_cfl_minimum`` above this many times the steps the CFL limit alone would need."""
-PLATEAU_SPREAD_LIMIT = 0.25
-"""``plateau_unresolved`` above this plateau spread (10-90 % range over the median)."""
+PLATEAU_SPREAD_LIMIT = 0.5
+"""``plateau_unresolved`` above this plateau spread (10-90 % range over the median): the trace
+does not hold a level within about ±25 %, so a plateau value is a mean, not a level it holds."""
 
 FLAG_MEANINGS = ("rough_trace", "eta_not_small", "far_over_cfl_minimum", "plateau_unresolved")
 FLAG_MASKS = tuple(1 << k for k in range(len(FLAG_MEANINGS)))
 
 
 def trace_roughness(trace):
+    """rms of the sample-to-sample change of ``trace`` over its mean magnitude (0: constant).
+
+    Scale-free and independent of the trace length: a smooth pulse sampled
+    N times gives O(1/N), noise of relative rms s about 1.4 s, a trace
+    alternating between 0 and 2× its mean 2.  NaN for fewer than two
+    samples or a zero mean.
+    """
+    p = np.asarray(trace, dtype=float)
+    if p.size < 2:
+        return math.nan
+    mean = float(np.mean(np.abs(p)))
+    if not mean > 0.0:
+        return math.nan
+    return float(np.sqrt(np.mean(np.diff(p) ** 2)) / mean)
+
+
+def total_variation_ratio(trace):
     """Total variation of ``trace`` over twice its peak magnitude (1: a single hump).
 
     The trace is taken to start and end at zero (a pulse), so the rise from
@@ -114,7 +135,7 @@ def flag_attributes():
         flag_masks=np.array(FLAG_MASKS, dtype=np.int32),
         flag_meanings=" ".join(FLAG_MEANINGS),
         valid_range=np.array([0, sum(FLAG_MASKS)], dtype=np.int32),
-        comment=(f"rough_trace: trace roughness (total variation / 2 peak) > {ROUGHNESS_LIMIT:g}; "
+        comment=(f"rough_trace: trace roughness (rms change between samples / mean) > {ROUGHNESS_LIMIT:g}; "
                  f"eta_not_small: eta of Eq. A.5 > {ETA_LIMIT:g} (grain temperature not negligible); "
                  f"far_over_cfl_minimum: steps taken > {CFL_OVER_LIMIT:g} x the CFL minimum; "
                  f"plateau_unresolved: (p90 - p10)/median over the plateau window > {PLATEAU_SPREAD_LIMIT:g}"),

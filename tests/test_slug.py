@@ -7,6 +7,7 @@ import pytest
 
 import sandsim
 from sandsim.reference import appendix_c
+from sandsim.scenes import flags
 
 V0S = (100.0, 500.0, 1000.0)
 
@@ -84,18 +85,77 @@ def test_energy_balance_sharp_front_converges_in_time():
 
 @pytest.mark.slow
 def test_mesh_convergence():
-    """I_ratio, p_plateau and p_peak change < 2 % from 240 to 480 elements (ρ̄ = 0.1, e = 0.9, v0 = 500),
-    and, at the default CFL 0.25, p_peak < 1 % from the default 240 to 960 elements (the work-precision
-    study's choice of defaults)."""
+    """I_ratio and p_plateau change < 2 % from 240 to 480 elements (ρ̄ = 0.1, e = 0.9, v0 = 500)."""
     runs = {n: sandsim.run_slug(rho_init=0.1, e=0.9, v0=500.0, n_elements=n, record_profiles=False)
-            for n in (240, 480, 960)}
+            for n in (240, 480)}
     for name in ("I_ratio", "p_plateau", "p_peak"):
         a, b = float(runs[240][name]), float(runs[480][name])
         assert abs(b - a) / abs(b) < 0.02, name
-    assert abs(float(runs[240].p_peak) / float(runs[960].p_peak) - 1.0) < 0.01
-    # the paper's 120 elements at CFL 0.5 under-resolve the impact peak (≈ -29 %)
-    paper = sandsim.run_slug(rho_init=0.1, e=0.9, v0=500.0, n_elements=120, cfl=0.5, record_profiles=False)
-    assert float(paper.p_peak) < 0.9 * float(runs[960].p_peak)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rho_init,e,tol_240", [(0.1, 0.9, 0.002), (0.6, 0.01, 0.03)])
+def test_p_peak_converges_and_p_impact_does_not(rho_init, e, tol_240):
+    """p_peak (after the impact transient) converges under refinement, the impact spike grows.
+
+    Loose (0.1, 0.9, 500 m/s), measured 81.31/80.25/80.31/80.31 MPa at 120/240/480/960;
+    dense (0.6, 0.01), 925.2/917.1/892.6/892.6 MPa: within ``tol_240`` of 960 at 240,
+    0.5 % at 480, and the changes shrink.  p_impact at least doubles from 120 to 960.
+    """
+    runs = {n: sandsim.run_slug(rho_init=rho_init, e=e, v0=500.0, n_elements=n, record_profiles=False)
+            for n in (120, 240, 480, 960)}
+    peak = {n: float(ds.p_peak) for n, ds in runs.items()}
+    fine = peak[960]
+    assert abs(peak[240] / fine - 1.0) < tol_240
+    assert abs(peak[480] / fine - 1.0) < 0.005
+    assert abs(peak[480] - fine) <= abs(peak[120] - fine)
+    assert float(runs[960].p_impact) > 2.0 * float(runs[120].p_impact)
+    for ds in runs.values():
+        assert ds.p_impact.attrs["element_size"] > 0 and ds.p_impact.attrs["time_step"] > 0
+        assert float(ds.p_target_true_max) >= float(ds.p_impact)
+
+
+@pytest.mark.parametrize("v0", (100.0, 200.0))
+def test_thin_front_plateau_and_pulse_at_the_defaults(v0):
+    """e = 0.01 (steady front ≈ 0.004 L): the default mesh resolves it (2 elements across), so the
+    trace does not rattle and p_plateau is within 10 % of Eq. C.3, t_pulse within 25 % of Eq. C.4
+    (measured 0.999/1.019 at 100 m/s, 0.999/1.037 at 200 m/s)."""
+    ds = sandsim.run_slug(rho_init=0.1, e=0.01, v0=v0, record_profiles=False)
+    assert ds.attrs["n_elements"] > 240
+    assert float(ds.front_elements) >= 2.0
+    assert float(ds.p_plateau) == pytest.approx(float(ds.p_analytic), rel=0.10)
+    assert float(ds.t_pulse) == pytest.approx(float(ds.t_pulse_analytic), rel=0.25)
+    assert float(ds.trace_roughness) < flags.ROUGHNESS_LIMIT
+    assert int(ds.quality_flag) & 1 == 0  # not rough_trace
+
+
+def test_low_density_plateau_and_pulse():
+    """ρ̄_init = 0.01: nodes reach the wall one at a time (a rattling trace, flagged), yet the
+    impulse-based p_plateau and t_pulse are within 10 % of Eqs. C.3-C.4 (measured 1.006, 1.006)."""
+    ds = sandsim.run_slug(rho_init=0.01, e=0.9, v0=500.0, record_profiles=False)
+    assert float(ds.p_plateau) == pytest.approx(float(ds.p_analytic), rel=0.10)
+    assert float(ds.t_pulse) == pytest.approx(float(ds.t_pulse_analytic), rel=0.10)
+    assert flags.flag_meanings_of(int(ds.quality_flag)) == ["rough_trace", "plateau_unresolved"]
+
+
+def test_flags_of_the_default_loose_slug(loose):
+    """ρ̄ = 0.1, e = 0.9: smooth, at the CFL minimum, but η (Eq. A.5) ≈ 0.18 is not ≪ 1."""
+    ds = loose[(0.9, 500.0)]
+    assert float(ds.eta_A5) == pytest.approx(0.179, rel=0.01)
+    assert flags.flag_meanings_of(int(ds.quality_flag)) == ["eta_not_small"]
+    assert float(ds.steps_over_cfl_minimum) < 2.0
+    assert float(ds.front_elements) == pytest.approx(12.0, rel=0.01)
+    assert list(ds.quality_flag.attrs["flag_masks"]) == [1, 2, 4, 8]
+
+
+def test_steady_front_width():
+    """The steady front of Eqs. 3.15-3.21: 0.050 L at e = 0.9 and 0.0038 L at e = 0.01 (ρ̄_init = 0.1)."""
+    from sandsim.scenes.slug import steady_front_width
+
+    length = 8.0 / 270.0
+    sand = sandsim.SAND_SECTION4.replace(rho_init=0.1)
+    assert steady_front_width(sand.replace(e=0.9)) / length == pytest.approx(0.0500, rel=0.01)
+    assert steady_front_width(sand.replace(e=0.01)) / length == pytest.approx(0.00385, rel=0.02)
 
 
 def test_output_contract(loose):
@@ -114,6 +174,7 @@ def test_output_contract(loose):
         assert key in ds.attrs
     assert ds.attrs["n_elements"] == 240 and ds.attrs["cfl"] == 0.25  # the defaults the work-precision study chose
     assert 0.0 < float(ds.eta_A5) < 1.0
+    assert "comment" in ds.eta_A5.attrs and "comment" in ds.p_analytic.attrs and "comment" in ds.shock_width.attrs
 
 
 @pytest.mark.parametrize(

@@ -122,19 +122,25 @@ def synthetic_raw(family, q_star, c, p, cost):
 def test_ladder_dataset_references_orders_and_choice_on_synthetic_data():
     family = wp.Family("loose_slug", "slug", dict(rho_init=0.1, e=0.9, v0=500.0), (0.25, 0.5, 1.0, 2.0, 4.0),
                        (wp.OptionSet("default", "defaults"), wp.OptionSet("fast", "cheap and rough", cfl=0.9)))
-    q_star, c, p = [1.0, 2e6, 3e8, 5e-5], [-0.5, 3e7, 1e9, 2e-5], [1.0, 2.0, 1.5, 1.0]
+    # I_ratio, p_plateau, p_peak, t_pulse, p_impact (reported only: never trusted for the choice)
+    q_star, c, p = [1.0, 2e6, 3e8, 5e-5, 1e9], [-0.5, 3e7, 1e9, 2e-5, 1e9], [1.0, 2.0, 1.5, 1.0, 1.0]
     raw = synthetic_raw(family, q_star, c, p, cost=[1e-3, 0.4e-3])
     ds = wp.ladder_dataset([family], raw, tolerance=0.01, repeats=1)
     ref = ds.reference.sel(family="loose_slug").values
     np.testing.assert_allclose(ref, q_star, rtol=1e-9)
     np.testing.assert_allclose(ds.observed_order.sel(family="loose_slug", option="default").values, p, rtol=1e-9)
-    assert np.all(ds.trusted.values == 1)
+    trusted = dict(zip(ds.quantity.values, ds.trusted.sel(family="loose_slug").values))
+    assert trusted.pop("p_impact") == 0 and all(v == 1 for v in trusted.values())
+    assert int(ds.trust_code.sel(family="loose_slug", quantity="p_impact")) == wp.TRUST_REPORTED
     assert np.all(ds.reference_status.values == wp.STATUS_EXTRAPOLATED)
     # errors against the reference are exactly c h^p / q*
     n = ds.n_elements.sel(family="loose_slug", option="default").values
     c_row, p_row, q_row = (np.asarray(x)[None, :] for x in (c, p, q_star))
     expected = np.abs(c_row * (1.0 / n[:, None]) ** p_row / q_row)
     np.testing.assert_allclose(ds.rel_error.sel(family="loose_slug", option="default").values, expected, rtol=1e-6)
+    # the large p_impact errors do not enter the family's worst error
+    np.testing.assert_allclose(ds.max_rel_error.sel(family="loose_slug", option="default").values,
+                               expected[:, :4].max(axis=1), rtol=1e-6)
     # the cheapest case within 1 %: the fast option has twice the errors at 0.4 of the cost
     chosen = wp.choose_defaults(ds, 0.01).sel(family="loose_slug")
     worst = ds.max_rel_error.sel(family="loose_slug")
@@ -150,7 +156,7 @@ def test_ladder_dataset_references_orders_and_choice_on_synthetic_data():
 def test_untrusted_quantities_are_excluded_from_the_choice():
     family = wp.Family("dense_slug", "slug", dict(rho_init=0.6, e=0.01, v0=500.0), (0.25, 0.5, 1.0),
                        (wp.OptionSet("default", "defaults"),))
-    raw = synthetic_raw(family, [1.0, 1.0, 1.0, 1.0], [0.01, 0.01, 0.01, 0.01], [2.0, 2.0, 2.0, 2.0], cost=[1e-3])
+    raw = synthetic_raw(family, [1.0] * 5, [0.01] * 5, [2.0] * 5, cost=[1e-3])
     for k in range(3):  # p_peak diverges: doubles every level
         raw["results"][("dense_slug", "default", k)]["values"][2] = 2.0**k
     ds = wp.ladder_dataset([family], raw, tolerance=0.01, repeats=1)
@@ -164,7 +170,8 @@ def test_untrusted_quantities_are_excluded_from_the_choice():
 def test_a_cheaper_candidate_within_tolerance_is_chosen_and_the_library_defaults_are_reported():
     family = wp.Family("loose_slug", "slug", dict(rho_init=0.1, e=0.9, v0=500.0), (0.25, 0.5, 1.0, 2.0),
                        (wp.OptionSet("default", "defaults"),))
-    raw = synthetic_raw(family, [1.0, 2e6, 3e8, 5e-5], [-0.5, 3e7, 1e9, 2e-5], [1.0, 2.0, 1.5, 1.0], cost=[1e-3])
+    raw = synthetic_raw(family, [1.0, 2e6, 3e8, 5e-5, 1e9], [-0.5, 3e7, 1e9, 2e-5, 1e9], [1.0, 2.0, 1.5, 1.0, 1.0],
+                        cost=[1e-3])
     ds = wp.ladder_dataset([family], raw, tolerance=0.01, repeats=1)
     ladder_best = float(wp.choose_defaults(ds, 0.01).chosen_wall_time.sel(family="loose_slug"))
     names = ["library_defaults", "cheap", "cheaper_but_rough"]

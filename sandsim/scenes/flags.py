@@ -131,6 +131,7 @@ def flag_meanings_of(flag):
 def flag_attributes():
     """CF attributes of a ``quality_flag`` variable: ``flag_masks``, ``flag_meanings``, a comment with thresholds."""
     return dict(
+        units="1",
         long_name="quality flag (bit field; 0: no condition met)",
         flag_masks=np.array(FLAG_MASKS, dtype=np.int32),
         flag_meanings=" ".join(FLAG_MEANINGS),

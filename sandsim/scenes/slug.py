@@ -3,10 +3,20 @@
 The slug (mass per area m, length L = m/ρ_s, smeared density ρ_s = ρ ρ̄_init
 for dry sand) moves at a uniform v0 toward a rigid wall at x = 0.  Uniaxial
 strain and no artificial viscosity, as in the paper.  The default mesh (240
-elements, CFL 0.25) is the cheapest that keeps every quantity of interest,
-p_peak included, within 1 % of its converged value in the work-precision study
-(``snakemake benchmark``); the paper's 120 elements (``PAPER_N_ELEMENTS``, CFL
-0.5) resolve I_ratio, p_plateau and t_pulse to 0.1 % but p_peak only to ~30 %.
+elements, CFL 0.25) was chosen by the work-precision study (``snakemake
+benchmark``) when p_peak was the bin-averaged impact transient; the paper's 120
+elements (``PAPER_N_ELEMENTS``, CFL 0.5) resolve I_ratio, p_plateau and t_pulse
+to 0.1 %.  Where the steady densification front is thinner than
+``FRONT_ELEMENTS`` elements (e → 0), the default mesh is refined until it is
+not (:func:`default_n_elements`).
+
+Peaks.  ``p_impact`` is the impact spike, the wall's true (step-mean) peak
+during the impact transient: it grows without bound under refinement and is
+not a load.  ``p_peak`` is the largest output-interval average after the first
+``IMPACT_SETTLE_FRACTION`` of the contact; it converges.  ``p_plateau`` and
+``t_pulse`` are impulse-based (:func:`_plateau_and_pulse`), so gaps between
+node arrivals do not bias them; ``quality_flag`` (:mod:`sandsim.scenes.flags`)
+says when the trace rattles or η of Eq. A.5 is not small.
 The run ends when the slug has left the target for good (no element is
 consolidated and no momentum, beyond round-off, moves toward the target, so no
 force can act again), or, for slow impacts, when it has come to rest on the
@@ -36,12 +46,14 @@ from ..materials.granular import (
     bagnold_stress,
     grain_temperature_ratio,
     linear_concentration,
+    uniaxial_bagnold_factor,
 )
 from ..materials.presets import SAND_SECTION4, SandParameters
 from ..reference import appendix_c
 from ..solver import kernel as K
 from ..solver.integrate import Problem, Recorder, SolverSettings, dissipated_energy, no_gauges, run, stored_energy
 from ..solver.mesh import NO_VISCOSITY, ArtificialViscosity, Body, build_mesh
+from . import flags
 
 DEFAULT_MASS_PER_AREA = 8.0
 PAPER_N_ELEMENTS = 120
@@ -49,8 +61,8 @@ PAPER_N_ELEMENTS = 120
 DEFAULT_N_ELEMENTS = 240
 DEFAULT_CFL = 0.25
 """Library defaults chosen by the work-precision study: the cheapest settings with
-every quantity of interest within 1 % of the Richardson estimate.
-p_peak, the bin-averaged impact transient, decides: -29 % at 120 elements and
+every quantity of interest within 1 % of the Richardson estimate, when p_peak
+was the bin-averaged impact transient (now ``p_impact``, not chosen on), which decided: -29 % at 120 elements and
 CFL 0.5, -1.9 % at 240 and CFL 0.5, -0.2 % at 240 and CFL 0.25 (loose slug,
 rho_init 0.1, e 0.9, v0 500 m/s); 0.3 % for the dense slug."""
 SAMPLES_PER_PULSE = 600
@@ -61,6 +73,18 @@ REST_MOMENTUM_FRACTION = 1e-9
 """With no stored elastic energy left, momentum toward the target below this
 fraction of I_0 counts as none (round-off: a perfectly elastic loose slug can
 leave one element at rest on the target at exactly rho_crit)."""
+FRONT_ELEMENTS = 2.0
+"""Elements across the steady densification front (``steady_front_width``) that the default mesh
+provides, up to ``MAX_DEFAULT_N_ELEMENTS``.  With fewer than ~1 (e = 0.01 at 240 elements) each
+node's arrest reaches the target as a separate elastic wave and the trace rattles between 0 and
+4x its mean; at 2 the rattle is down to about ±20 %, and p_plateau and t_pulse are within 2 % of
+Eqs. C.3-C.4."""
+MAX_DEFAULT_N_ELEMENTS = 960
+"""Cap of the front-resolving default mesh (cost ∝ n²): beyond it the trace is left rough and flagged."""
+PLATEAU_IMPULSE_FRACTION = 0.1
+"""p_plateau is the mean pressure while the middle 80 % of the impulse is delivered (``_plateau_and_pulse``)."""
+IMPACT_SETTLE_FRACTION = 0.05
+"""p_peak is the largest bin average after the first 5 % of the contact (the impact transient)."""
 IMPACT_TRANSIENT_BINS = 4
 """Output intervals after impact over which the step also honours the explicit
 Bagnold viscous limit: the impact transient (an integrable pressure singularity
@@ -89,13 +113,107 @@ def _impact_step(sand, density, dx, v0):
     return min(0.1 * dx / v0, K.stable_step(dx, a, c * c))
 
 
-def _plateau_and_pulse(time, pressure, t_bin, t_contact0, t_contact1):
-    """Plateau = median over the middle half of the contact; t_pulse = time above half of it."""
-    span = t_contact1 - t_contact0
-    middle = (time >= t_contact0 + 0.25 * span) & (time <= t_contact0 + 0.75 * span)
-    plateau = float(np.median(pressure[middle])) if np.any(middle) else float(np.max(pressure))
-    t_pulse = float(np.count_nonzero(pressure > 0.5 * plateau) * t_bin)
-    return plateau, t_pulse
+def steady_front_width(sand, low=0.01, high=0.99):
+    """Width in X [m] of the steady densification front (``low``-``high`` of the velocity jump).
+
+    A front moving at a steady speed U (in X) into loose sand at rest in its
+    frame, with uniaxial strain: mass and momentum balance across it give
+    the strain ε = Δv/U and the stress |σ| = ρ_s U Δv = ρ_s U² ε (as in
+    Appendix C), and inside it the Bagnold stress (Eqs. 3.15-3.21 with ε̇_f
+    = (2α/3 + β)|ε̇|) carries that stress: (2/3) g k² ε̇² = ρ_s U² ε with
+    ε̇ = U (dε/dX)/(1 - ε).  U cancels, so
+
+        dX/dε = sqrt((2/3) g(ρ̄) k² / (ρ_s ε)) / (1 - ε),  ρ̄ = ρ̄_init / (1 - ε),
+
+    integrated from ``low`` to ``high`` × ε_crit = 1 - ρ̄_init/ρ̄_crit (the
+    velocity jump is linear in ε).  Independent of v0; ∝ sqrt(e (1 + e)) D.
+    (8 kg m-2 slug, ρ̄_init = 0.1: 0.050 L at e = 0.9, 0.0038 L at e = 0.01.)
+    """
+    eps_crit = 1.0 - sand.rho_init / sand.rho_crit
+    k = uniaxial_bagnold_factor(sand.alpha, sand.beta)
+    prefactor = bagnold_prefactor(sand.e, sand.rho_solid, sand.diameter)
+    # ε = q²: the 1/sqrt(ε) end becomes regular; trapezoids on 2001 points (error < 1e-5)
+    q = np.linspace(math.sqrt(low * eps_crit), math.sqrt(high * eps_crit), 2001)
+    eps = q * q
+    rho_bar = sand.rho_init / (1.0 - eps)
+    lam = 1.0 / (np.cbrt(0.74 / rho_bar) - 1.0)  # Eq. 3.8 (linear_concentration, vectorised)
+    integrand = np.sqrt((2.0 / 3.0) * lam * lam * prefactor * k * k / (sand.smeared_density * eps)) / (1.0 - eps)
+    f = integrand * 2.0 * q
+    return float(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(q)))
+
+
+def default_n_elements(sand, mass_per_area=DEFAULT_MASS_PER_AREA):
+    """The default mesh: ``DEFAULT_N_ELEMENTS``, or enough elements for ``FRONT_ELEMENTS`` across the front.
+
+    ``ceil(FRONT_ELEMENTS × L / w)`` with w = :func:`steady_front_width`,
+    clipped to [``DEFAULT_N_ELEMENTS``, ``MAX_DEFAULT_N_ELEMENTS``].  Dense
+    sand (ρ̄_init = ρ̄_crit) has no front: ``DEFAULT_N_ELEMENTS``.
+    """
+    if sand.rho_init >= sand.rho_crit:
+        return DEFAULT_N_ELEMENTS
+    length = mass_per_area / sand.smeared_density
+    need = math.ceil(FRONT_ELEMENTS * length / steady_front_width(sand))
+    return int(min(max(need, DEFAULT_N_ELEMENTS), MAX_DEFAULT_N_ELEMENTS))
+
+
+def consolidated_stable_step(sand, mass_per_area, n_elements):
+    """Δx/c of a consolidated initial element: Δx = (L/n) ρ̄_init/ρ̄_crit, c = sqrt(κ/ρ_consolidated) [s].
+
+    The stiffest state the slug passes through; ``flags.cfl_step_estimate``
+    with it is the slug's CFL minimum.
+    """
+    length = mass_per_area / sand.smeared_density
+    rho_c = sand.rho_crit * sand.rho_solid + (1.0 - sand.rho_crit) * sand.pore_fluid_density
+    dx = length / n_elements * min(sand.rho_init / sand.rho_crit, 1.0)
+    return dx / math.sqrt(sand.kappa / rho_c)
+
+
+def _plateau_and_pulse(pressure, t_bin, q=PLATEAU_IMPULSE_FRACTION):
+    """Impulse-based plateau and pulse from the bin trace.
+
+    With I(t) = ∫ p_target dt and I_t its total, t_a and t_b are the times
+    I reaches q I_t and (1 - q) I_t.  The plateau is the mean pressure
+    while the middle (1 - 2q) of the impulse is delivered, (1 - 2q) I_t /
+    (t_b - t_a); t_pulse = I_t / plateau, the duration of a rectangular
+    pulse of that height carrying I_t (exact for a rectangle).  Gaps
+    between arrivals and the impact spike (a small impulse) do not bias
+    either.  Returns (plateau, t_pulse, t_a, t_b).
+    """
+    cumulative = np.concatenate(([0.0], np.cumsum(pressure) * t_bin))
+    edges = np.arange(cumulative.size) * t_bin
+    total = cumulative[-1]
+    if not total > 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    t_a = float(np.interp(q * total, cumulative, edges))
+    t_b = float(np.interp((1.0 - q) * total, cumulative, edges))
+    plateau = (1.0 - 2.0 * q) * total / max(t_b - t_a, t_bin)
+    return float(plateau), float(total / plateau), t_a, t_b
+
+
+def _peaks(time, pressure, t_first, t_leave, wall):
+    """p_peak, the largest bin average after the impact transient, its time and the transient's end.
+
+    The transient ends at t_first + ``IMPACT_SETTLE_FRACTION`` × the contact
+    duration (a fixed fraction of a converged time, so the definition does not
+    move under refinement).  Also the impact spike: the wall's true peak
+    over the impact transient (largest step-mean pressure in the steps before
+    t_resolve, kernel ``W_P_IMPACT``), its time and step; and the true peak
+    over the whole run (``W_P_MAX``).
+    """
+    t_settle = t_first + IMPACT_SETTLE_FRACTION * (t_leave - t_first)
+    late = time >= t_settle
+    if np.any(late):
+        k = int(np.argmax(np.where(late, pressure, -np.inf)))
+        p_peak, t_peak = float(pressure[k]), float(time[k])
+    else:
+        p_peak, t_peak = math.nan, math.nan
+    early = ~late
+    impact_bin = float(np.max(pressure[early])) if np.any(early) else math.nan
+    return dict(p_peak=p_peak, t_peak=t_peak, t_settle=t_settle, p_impact=float(max(wall[K.W_P_IMPACT], 0.0)),
+                t_impact=float(wall[K.W_P_IMPACT_T] + 0.5 * wall[K.W_P_IMPACT_DT]),
+                dt_impact=float(wall[K.W_P_IMPACT_DT]), p_impact_bin=impact_bin,
+                p_true_max=float(max(wall[K.W_P_MAX], 0.0)),
+                t_true_max=float(wall[K.W_P_MAX_T] + 0.5 * wall[K.W_P_MAX_DT]))
 
 
 def _shock_width(snap_t, X, velocity, v0, length, low=0.01, high=0.99):
@@ -183,7 +301,7 @@ def build_slug(
     v0=500.0,
     *,
     mass_per_area=DEFAULT_MASS_PER_AREA,
-    n_elements=DEFAULT_N_ELEMENTS,
+    n_elements=None,
     sand=SAND_SECTION4,
     viscosity=NO_VISCOSITY,
     settings=None,
@@ -202,7 +320,9 @@ def build_slug(
     e : coefficient of restitution, in (0, 1]
     v0 : impact speed [m s-1], > 0
     mass_per_area : slug mass per unit area m [kg m-2] (paper: 8)
-    n_elements : number of elements (default 240; the paper used ≈120, ``PAPER_N_ELEMENTS``)
+    n_elements : number of elements (default :func:`default_n_elements`: 240, more where the steady
+        densification front is thinner than ``FRONT_ELEMENTS`` elements, e.g. 521 at e = 0.01;
+        the paper used ≈120, ``PAPER_N_ELEMENTS``)
     sand : a :class:`SandParameters` preset; ``sand_overrides`` (e.g. ``kappa=...``,
         ``diameter=...``, ``rho_crit=...``) replace single fields
     viscosity : :class:`ArtificialViscosity` (off in the paper's slug)
@@ -220,6 +340,9 @@ def build_slug(
     Every input is checked before anything is built (ValueError naming it).
     """
     sand, v0, settings = _validated_slug_inputs(rho_init, e, v0, sand, settings, cfl, sand_overrides)
+    if n_elements is None:
+        sand.validate()
+        n_elements = default_n_elements(sand, check_positive("mass_per_area", mass_per_area))
     validate_slug_inputs(sand, v0, mass_per_area, n_elements, settings, t_bin)
     stop_mode = stop_mode_for(stop, t_end)
     check_viscosity(viscosity)
@@ -339,8 +462,19 @@ def _slug_variables(problem, stats, pressure, balances, profiles):
     time, p_target, t_first, t_leave = pressure
     X, snap_t, vel, rho_bar, (shock_width, shock_width_time) = profiles
     b = balances
-    p_plateau, t_pulse = _plateau_and_pulse(time, p_target, scene["t_bin"], max(t_first, 0.0), t_leave)
+    t_bin = scene["t_bin"]
+    p_plateau, t_pulse, t_a, t_b = _plateau_and_pulse(p_target, t_bin)
     p_an, t_an, eta = _slug_references(sand, v0, scene["mass_per_area"], scene["length"])
+    peaks = _peaks(time, p_target, max(t_first, 0.0), t_leave, problem.recorder.wall_record)
+    window = (time >= t_a) & (time <= t_b)
+    n_el = scene["n_elements"]
+    dx = scene["length"] / n_el
+    front_width = steady_front_width(sand) if sand.rho_init < sand.rho_crit else math.nan
+    roughness = flags.trace_roughness(p_target[window])
+    spread = flags.plateau_spread(p_target[window])
+    over_cfl = flags.steps_over_cfl_minimum(stats["n_steps"], stats["time"], problem.settings.cfl,
+                                            consolidated_stable_step(sand, scene["mass_per_area"], n_el))
+    flag = flags.quality_flag(roughness=roughness, eta=eta, steps_over_cfl=over_cfl, spread=spread)
     en = stats["energy"]
     return dict(
         p_target=xr.DataArray(p_target, dims="time", attrs=dict(
@@ -348,18 +482,59 @@ def _slug_variables(problem, stats, pressure, balances, profiles):
         I_t=_scalar(b["wall_impulse"], "Pa s", "impulse transmitted to the target (integral of p_target)"),
         I_0=_scalar(b["i_0"], "Pa s", "incoming momentum per area m v0"),
         I_ratio=_scalar(b["wall_impulse"] / b["i_0"], "1", "transmitted over incoming impulse I_t/I_0"),
-        p_peak=_scalar(float(np.max(p_target)), "Pa", "peak target pressure"),
-        p_plateau=_scalar(p_plateau, "Pa", "plateau target pressure (median over the middle half of the contact)"),
-        t_pulse=_scalar(t_pulse, "s", "time during which p_target exceeds half its plateau"),
-        p_analytic=_scalar(p_an, "Pa", "Appendix C plateau pressure, Eq. C.3"),
-        t_pulse_analytic=_scalar(t_an, "s", "Appendix C pulse duration, Eq. C.4"),
-        shock_width=_scalar(shock_width, "m", "width in X of the densification front (1-99 % of v0) halfway through "
-                                              "its traverse"),
+        p_peak=xr.DataArray(peaks["p_peak"], attrs=dict(
+            units="Pa", long_name="usable peak target pressure: the largest p_target (output-interval average) "
+                                  "after the impact transient, i.e. after the first 5 % of the contact",
+            time_of_peak=peaks["t_peak"], transient_end_time=peaks["t_settle"])),
+        p_impact=xr.DataArray(peaks["p_impact"], attrs=dict(
+            units="Pa", long_name="impact spike: the wall's true peak pressure during the impact transient (the "
+                                  "largest step-mean contact pressure in the first 4 output intervals; the first "
+                                  "node is stopped in one step); resolution-dependent, not a load",
+            comment="grows without bound under refinement (the continuum has an integrable pressure singularity "
+                    "at impact); compare values only at the same element_size and time_step",
+            time_of_peak=peaks["t_impact"], time_step=peaks["dt_impact"], element_size=dx, t_bin=t_bin,
+            bin_average=peaks["p_impact_bin"])),
+        p_target_true_max=xr.DataArray(peaks["p_true_max"], attrs=dict(
+            units="Pa", long_name="the wall's true maximum pressure over the run: the largest step-mean contact "
+                                  "pressure impulse/dt (not bin-averaged); resolution-dependent",
+            time_of_peak=peaks["t_true_max"])),
+        p_plateau=_scalar(p_plateau, "Pa", "plateau target pressure: mean p_target while the middle 80 % of I_t is "
+                                           "delivered (between 10 % and 90 % of the cumulative impulse)"),
+        t_pulse=_scalar(t_pulse, "s", "pulse duration I_t / p_plateau (a rectangular pulse of the plateau height "
+                                      "carrying I_t)"),
+        p_analytic=xr.DataArray(p_an, attrs=dict(
+            units="Pa", long_name="Appendix C plateau pressure, Eq. C.3",
+            comment="inf for dense sand (rho_init = rho_crit): Eq. C.3 divides by 1 - rho_init/rho_crit = 0; "
+                    "no densification front forms and the pulse is elastic")),
+        t_pulse_analytic=xr.DataArray(t_an, attrs=dict(
+            units="s", long_name="Appendix C pulse duration, Eq. C.4",
+            comment="0 for dense sand (rho_init = rho_crit), where Eq. C.4 collapses")),
+        shock_width=xr.DataArray(shock_width, attrs=dict(
+            units="m", long_name="width in X of the densification front (1-99 % of v0) halfway through its traverse",
+            comment="NaN when no snapshot has a front to measure (record_profiles off, or a front that never "
+                    "reaches halfway before contact ends, e.g. at v0 = 1e5 m/s the first snapshot comes after "
+                    "the traverse)")),
+        steady_front_width=xr.DataArray(front_width, attrs=dict(
+            units="m", long_name="width in X of the steady densification front (1-99 % of v0) from Eqs. "
+                                 "3.15-3.21 with the jump conditions of Appendix C",
+            comment="NaN for dense sand (no front); front_elements = this / element size")),
+        front_elements=_scalar(front_width / dx, "1", "elements across the steady front (steady_front_width / "
+                                                      "element size); below ~1 the trace rattles"),
+        trace_roughness=_scalar(roughness, "1", "rms change of p_target between output intervals over its mean, "
+                                                "over the plateau window (0: smooth; ~1: rattles)"),
+        plateau_spread=_scalar(spread, "1", "(90th - 10th percentile) / median of p_target over the plateau window"),
+        steps_over_cfl_minimum=_scalar(over_cfl, "1", "steps taken / steps at CFL x the stable step of a "
+                                                      "consolidated initial element over the run"),
+        quality_flag=xr.DataArray(np.int32(flag), attrs=flags.flag_attributes()),
         shock_width_time=_scalar(shock_width_time, "s", "time of the snapshot used for shock_width"),
         v_reflected=_scalar(b["v_reflected"], "m s-1", "mean rebound speed of the slug after it left the target "
                                                        "(positive away from the target)"),
-        eta_A5=_scalar(eta, "1", "grain-temperature validity ratio eta, Eq. A.5 (c=0.3, sqrt(T0)=v0, strain rate "
-                                 "v0/L)"),
+        eta_A5=xr.DataArray(eta, attrs=dict(
+            units="1", long_name="grain-temperature validity ratio eta, Eq. A.5 (c=0.3, sqrt(T0)=v0, strain rate "
+                                 "v0/L); the model neglects grain temperature, valid for eta << 1",
+            comment="eta ~ 0.18 (loose slug, e = 0.9): the grain temperature is not negligible, so Bagnold's "
+                    "no-temperature assumption is marginal and the results are indicative; inf at e = 1 "
+                    "(no collisional decay of the temperature, 1 - e^2 = 0)")),
         t_contact_end=_scalar(t_leave, "s", "time the impacted end left the target"),
         energy_kinetic_initial=_scalar(b["ke0"], "J m-2", "initial kinetic energy per area"),
         energy_kinetic_final=_scalar(b["ke_final"], "J m-2", "final kinetic energy per area"),

@@ -205,7 +205,13 @@ W_FIRST_ARREST_IMPULSE = 1  # the impulse of that first arrest [Pa s]
 W_SECOND_NODE_T = 2  # time the second node slowed to half the free speed (-1: not yet)
 W_LEAVE_T = 3  # last time the wall was pushed (-1: never)
 W_IMPULSE = 4  # total impulse delivered to the wall [Pa s]
-N_WALL_RECORD = 5
+W_P_MAX = 5  # the wall's true peak pressure: the largest step-mean contact pressure impulse/Δt [Pa] (-1: none yet)
+W_P_MAX_T = 6  # start of the step that set W_P_MAX [s]
+W_P_MAX_DT = 7  # length of that step [s]
+W_P_IMPACT = 8  # the same over the steps that start before S_T_RESOLVE, the impact transient [Pa] (-1: none yet)
+W_P_IMPACT_T = 9  # start of the step that set W_P_IMPACT [s]
+W_P_IMPACT_DT = 10  # length of that step [s]
+N_WALL_RECORD = 11
 
 # --- gauge state rows -----------------------------------------------------------
 G_T_ARRIVAL = 0
@@ -694,7 +700,12 @@ def _apply_wall_contact(nodes, records, work, ledger, settings, t, dt):
     stops it there; its impulse goes to the wall record and the wall bins,
     the kinetic energy removed to the ledger.  The first arrest is kept
     apart: the scene spreads it over time afterwards (the first node
-    carries the momentum of half an element).
+    carries the momentum of half an element).  Every step also updates the
+    true peak, the largest step-mean pressure impulse/Δt with its step
+    (``W_P_MAX``, ``W_P_MAX_T``, ``W_P_MAX_DT``; the first arrest included,
+    unspread: a kinematic stop in one step, so it depends on Δx and Δt), and
+    the same over the impact transient, steps starting before ``S_T_RESOLVE``
+    (``W_P_IMPACT``, ``W_P_IMPACT_T``, ``W_P_IMPACT_DT``).
     """
     wall_node = int(settings[S_WALL_NODE])
     x = nodes.x
@@ -713,6 +724,14 @@ def _apply_wall_contact(nodes, records, work, ledger, settings, t, dt):
     else:
         _deposit(records.wall_bins, 0, t, t + dt, settings[S_T_BIN], impulse / dt)
     wall[W_IMPULSE] += impulse
+    if impulse > wall[W_P_MAX] * dt:
+        wall[W_P_MAX] = impulse / dt
+        wall[W_P_MAX_T] = t
+        wall[W_P_MAX_DT] = dt
+    if t < settings[S_T_RESOLVE] and impulse > wall[W_P_IMPACT] * dt:
+        wall[W_P_IMPACT] = impulse / dt
+        wall[W_P_IMPACT_T] = t
+        wall[W_P_IMPACT_DT] = dt
     if impulse > 0.0:
         wall[W_LEAVE_T] = t + dt  # the last time the wall was pushed
 

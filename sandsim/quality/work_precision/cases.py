@@ -96,7 +96,9 @@ def cfl_step_estimate(family, kwargs, t_end, sizes):
 
     ``t_end / (cfl · min Δx/c)`` with (Δx, c):
 
-    * slug: consolidated sand, Δx = (L/n) ρ̄_init/ρ̄_crit, c = √(κ/ρ_consolidated);
+    * slug: consolidated sand, Δx = (L/n) ρ̄_init/ρ̄_crit, c = √(κ/ρ_consolidated)
+      (``sandsim.scenes.slug.consolidated_stable_step``, the same state as the slug
+      dataset's ``steps_over_cfl_minimum``);
     * charges: the initial mesh, TNT at c = √(γ(γ-1)E), sand consolidated at
       c = √(κ/ρ_smeared) (ρ̄_init = ρ̄_crit), ambient air;
     * Sod: the exact solution at t_end (thinnest-and-fastest Lagrangian element);
@@ -108,15 +110,13 @@ def cfl_step_estimate(family, kwargs, t_end, sizes):
     """
     from ... import AIR_SECTION5, DRY_SAND_SECTION5, SAND_SECTION4, TNT_SECTION5, WET_SAND_SECTION5
     from ...scenes.charge import CHARGE_MASS, SHELL_THICKNESS, charge_radius
-    from ...scenes.slug import DEFAULT_MASS_PER_AREA
+    from ...scenes.flags import cfl_step_estimate as steps_at_cfl
+    from ...scenes.slug import DEFAULT_MASS_PER_AREA, consolidated_stable_step
 
     cfl = kwargs["settings"].cfl
     if family.kind == "slug":
         sand = SAND_SECTION4.replace(rho_init=family.params["rho_init"], e=family.params["e"])
-        length = DEFAULT_MASS_PER_AREA / sand.smeared_density
-        rho_c = sand.rho_crit * sand.rho_solid + (1 - sand.rho_crit) * sand.pore_fluid_density
-        dx = length / kwargs["n_elements"] * sand.rho_init / sand.rho_crit
-        dt = dx / math.sqrt(sand.kappa / rho_c)
+        dt = consolidated_stable_step(sand, DEFAULT_MASS_PER_AREA, kwargs["n_elements"])
     elif family.kind == "charge":
         tnt = TNT_SECTION5
         r_c = charge_radius(CHARGE_MASS, tnt.density)
@@ -144,7 +144,7 @@ def cfl_step_estimate(family, kwargs, t_end, sizes):
     else:
         gamma = 5.0 / 3.0
         dt = 0.25 * (1.0 / kwargs["n_elements"]) / math.sqrt(gamma * (gamma - 1) * 0.5)
-    return t_end / (cfl * dt)
+    return steps_at_cfl(t_end, cfl, dt)
 
 
 def run_case(family, option, scale, sizes):

@@ -12,7 +12,7 @@ from ..._version import __version__
 from ...io import provenance_attrs
 from .cases import BaseSizes, run_ladders
 from .defaults import choose_defaults, choose_slug_defaults, run_default_candidates
-from .families import QOI_UNITS, STANDOFFS, family_quantities, quantity_label, study_families
+from .families import QOI_UNITS, REPORTED_QOIS, STANDOFFS, family_quantities, quantity_label, study_families
 from .references import (
     DEFAULT_TOLERANCE,
     MIN_ORDER,
@@ -24,6 +24,7 @@ from .references import (
     TRUST_NAMES,
     TRUST_NOISE,
     TRUST_OK,
+    TRUST_REPORTED,
     TRUST_UNRESOLVED,
     fitted_exponent,
     fitted_order,
@@ -130,6 +131,9 @@ def ladder_dataset(families, raw, tolerance=DEFAULT_TOLERANCE, repeats=3):
                 for c in qc:
                     if np.abs(ref[i, c]) < NOISE_FRACTION * scale_q:
                         trust_code[i, c] = TRUST_NOISE
+        for q in REPORTED_QOIS:
+            if q in qidx and qidx[q] in cols:
+                trust_code[i, qidx[q]] = TRUST_REPORTED
         trusted[i, cols] = (trust_code[i, cols] == TRUST_OK).astype(np.int64)
         # errors, orders and cost exponents per option
         for j, opt_name in enumerate(options):

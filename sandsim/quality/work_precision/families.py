@@ -15,7 +15,8 @@ Options that cost much more than the default stop at a coarser top level
 and why.
 
 Quantities of interest (QoIs, :func:`family_quantities`): slug ``I_ratio``,
-``p_plateau``, ``p_peak``, ``t_pulse``; charges ``t_arrival``, ``I_s``,
+``p_plateau``, ``p_peak`` (after the impact transient), ``t_pulse``, and
+``p_impact`` (the impact spike: reported, never chosen on, ``REPORTED_QOIS``); charges ``t_arrival``, ``I_s``,
 ``p_d_peak``, ``p_s_peak`` per stand-off and, for the bare charge,
 ``p_so_peak``, ``i_so``, ``t_so_arrival``; Sod and Noh the relative L1 error
 of the density against the exact solution
@@ -35,13 +36,16 @@ STANDOFFS = (0.1, 0.2, 0.3, 0.5, 0.7, 0.9)
 VERIFICATION_FAMILIES = ("sod", "noh")
 """Gas-solver verification problems: their L1 error is reported, no scene default is chosen."""
 
-SLUG_QOIS = ("I_ratio", "p_plateau", "p_peak", "t_pulse")
+SLUG_QOIS = ("I_ratio", "p_plateau", "p_peak", "t_pulse", "p_impact")
+REPORTED_QOIS = ("p_impact",)
+"""QoIs that are reported but never trusted for a choice: the slug's impact spike grows
+without bound under refinement (the continuum's integrable singularity at impact)."""
 CHARGE_QOIS = ("t_arrival", "I_s", "p_d_peak", "p_s_peak")
 BARE_QOIS = CHARGE_QOIS + ("p_so_peak", "i_so", "t_so_arrival")
 GAS_QOIS = ("L1_density",)
 
-QOI_UNITS = dict(I_ratio="1", p_plateau="Pa", p_peak="Pa", t_pulse="s", t_arrival="s", I_s="Pa s", p_d_peak="Pa",
-                 p_s_peak="Pa", p_so_peak="Pa", i_so="Pa s", t_so_arrival="s", L1_density="1")
+QOI_UNITS = dict(I_ratio="1", p_plateau="Pa", p_peak="Pa", t_pulse="s", p_impact="Pa", t_arrival="s", I_s="Pa s",
+                 p_d_peak="Pa", p_s_peak="Pa", p_so_peak="Pa", i_so="Pa s", t_so_arrival="s", L1_density="1")
 
 GAS_N_ELEMENTS = 200
 """Elements of the Sod and Noh problems at ladder scale 1."""

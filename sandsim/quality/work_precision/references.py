@@ -36,11 +36,13 @@ TRUST_OK = 0
 TRUST_UNRESOLVED = 1
 TRUST_LARGE_CORRECTION = 2
 TRUST_NOISE = 3
+TRUST_REPORTED = 4
 TRUST_NAMES = {
     TRUST_OK: "trusted",
     TRUST_UNRESOLVED: "not extrapolated and the two finest levels differ by more than the tolerance",
     TRUST_LARGE_CORRECTION: "the Richardson correction to the finest level exceeds the tolerance",
     TRUST_NOISE: "noise level: below NOISE_FRACTION of the same QoI's largest value over the stand-offs",
+    TRUST_REPORTED: "reported only: resolution-dependent by definition (REPORTED_QOIS), never chosen on",
 }
 
 NOISE_FRACTION = 1e-2

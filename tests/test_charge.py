@@ -1,5 +1,8 @@
 """§5 charge scenes against the paper's numbers (Figs. 12-17), Kingery-Bulmash and conservation."""
 
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -115,13 +118,13 @@ def test_contract(runs):
 
 def test_default_meshes_are_the_work_precision_choice(runs):
     """The defaults are DEFAULT_MESH (the work-precision study's choice): dry 100 + 800, wet 100 + 600,
-    bare 300 gas + 0.55 mm air; the paper's mesh stays one argument away."""
+    bare 400 gas + 0.55 mm air; the paper's mesh stays one argument away."""
     for shell, ds in runs.items():
         mesh = DEFAULT_MESH[shell]
         assert ds.attrs["n_elements_gas"] == mesh.n_elements_gas
         assert ds.attrs["merge_dt"] == pytest.approx(mesh.merge_dt)
     assert runs["dry"].attrs["n_elements_sand"] == 800 and runs["wet"].attrs["n_elements_sand"] == 600
-    assert runs["bare"].attrs["n_elements_gas"] == 300 and runs["bare"].attrs["n_elements_sand"] == 0
+    assert runs["bare"].attrs["n_elements_gas"] == 400 and runs["bare"].attrs["n_elements_sand"] == 0
     extent = runs["bare"].gauge_radius.values.max() * 1.6 - 0.0408  # air to 1.6 r_far (> 1 m), from the charge
     assert runs["bare"].attrs["n_elements_air"] == pytest.approx(extent / 0.55e-3, rel=0.01)
 
@@ -156,3 +159,49 @@ def test_mesh_convergence(runs, shell):
     for name in ("t_arrival", "I_s", "p_d_peak"):
         change = np.abs(fine[name].values / runs[shell][name].values - 1.0)
         assert np.all(change < 0.02), (name, change)
+
+
+FV_REFERENCE = Path(__file__).parent / "data" / "bare_fv_reference.json"
+
+
+def test_bare_against_the_finite_volume_reference(runs):
+    """The bare charge at the default mesh: p_so_peak, i_so and t_arrival within 1 % of the Richardson estimate
+    of an independent converged finite-volume solution (PyClaw, HLLE, 0.5-0.0625 mm; its finest level is within
+    0.1-0.6 % of the estimate, 1.1 % for p_so at 0.5 m), with the reference's definitions: arrival at 1e-3 of
+    ambient, the largest overpressure sampled every step, i_so to the first zero crossing."""
+    ref = json.loads(FV_REFERENCE.read_text())
+    ds = runs["bare"]
+    index = [ref["standoffs"].index(s) for s in STANDOFFS]
+    for name in ("p_so_peak", "i_so", "t_arrival"):
+        estimate = np.asarray(ref[name]["estimate"])[index]
+        error = ds[name].values / estimate - 1.0
+        assert np.all(np.abs(error) < 0.01), (name, error)
+
+
+def test_bare_impulse_is_the_integral_of_its_p_d(runs):
+    """Eq. 5.7: the bare I_s is ∫ p_d dt over the whole record (its own trace, to round-off), past the positive
+    phase: the record ends after the negative phase at every gauge."""
+    ds = runs["bare"]
+    integral = ds.p_d.sum("time").values * ds.attrs["t_bin"]
+    assert np.allclose(ds.I_s.values, integral, rtol=1e-9, atol=0)
+    assert np.all(ds.t_negative_end.values > ds.t_positive_end.values)
+    assert np.all(ds.i_so_negative.values < 0.0)
+
+
+@pytest.mark.parametrize("shell", ["bare", "dry", "wet"])
+def test_impulse_falls_with_standoff(runs, shell):
+    """I_s decreases with stand-off for every shell (Fig. 17)."""
+    assert np.all(np.diff(runs[shell].I_s.values) < 0.0), runs[shell].I_s.values
+
+
+@pytest.mark.parametrize("shell", ["bare", "dry", "wet"])
+def test_peaks_are_sampled_every_step(runs, shell):
+    """The peaks are the element state at the station every step: never below the largest interval average
+    (a bin average cannot exceed the values it averages, up to the flux form of p_d), with times in the
+    record."""
+    ds = runs[shell]
+    assert np.all(ds.p_s_peak.values >= ds.p_s.max("time").values * (1 - 1e-12))
+    assert np.all(np.isfinite(ds.t_p_d_peak.values)) and np.all(ds.t_p_d_peak.values <= ds.attrs["t_end"])
+    if shell != "bare":
+        assert np.all(ds.t_p_d_peak.values >= ds.t_arrival.values)
+        assert np.all(ds.t_p_d_peak.values <= ds.t_departure.values + ds.attrs["t_bin"])

@@ -10,7 +10,7 @@ detonation products fill the original TNT volume at uniform pressure
 * ``bare``: TNT gas and ambient air, both with p_a = 0 (§5.3), joined by the
   same contact (gas never pulls, so it stays closed).  The air mesh reaches
   far enough that the reflected shock cannot return to a gauge before that
-  gauge's positive phase is over.
+  gauge's negative phase is over.
 
 Gauges are Eulerian stations at r_g = r_charge + h + s (the undeformed outer
 shell radius plus the stand-off s; ``bare`` uses the same radii, and
@@ -21,14 +21,20 @@ element containing r_g gives
 with ρ_c the current *mixture* density (element mass over volume, pore water
 included: the paper's ≈200 MPa wet peak needs it), and v interpolated to r_g.
 Traces are averaged over each output interval, each step spread over the
-bins it covers.  For sand, I_s = ∫_{t_a}^{t_e} p_d dt (Eq. 5.5) is summed
-exactly per step between the arrival of the leading edge and the departure of
-the trailing edge, and p_avg = I_s/(t_e - t_a) (Eq. 5.6).  For air, p_s and
-p_d are overpressures above ambient and I_s is Eq. 5.7 over the positive
-phase.
+bins it covers (for impulses and figures).  Peaks are not read off the
+traces: p_s_peak and p_d_peak (bare: p_so_peak) are the largest values of
+the element state at the station, sampled every step, with their times.
+For sand, I_s = ∫_{t_a}^{t_e} p_d dt (Eq. 5.5) is summed exactly per step
+between the arrival of the leading edge and the departure of the trailing
+edge, and p_avg = I_s/(t_e - t_a) (Eq. 5.6).  For air, p_s and p_d are
+overpressures above ambient; arrival is the first overpressure above 1e-3
+of ambient; I_s = ∫_{t_a}^{∞} p_d dt (Eq. 5.7) runs to the end of the
+record, and the side-on impulses of the positive phase (i_so, for
+Kingery-Bulmash) and of the negative phase are kept apart.
 
 A run ends when the farthest gauge has seen the sand's trailing edge pass
-(sand), or when the positive phase is over at every gauge (bare).
+(sand), or when the negative phase is over at every gauge (bare), so that
+the record holds the blast's positive and negative phases at every gauge.
 """
 
 import inspect
@@ -85,18 +91,21 @@ class ChargeMesh:
 
 
 DEFAULT_MESH = {
-    "bare": ChargeMesh(n_elements_gas=300, air_spacing=0.55e-3, merge_dt=PAPER_MERGE_DT / 3.0),
+    "bare": ChargeMesh(n_elements_gas=400, air_spacing=0.55e-3, merge_dt=PAPER_MERGE_DT / 4.0),
     "dry": ChargeMesh(n_elements_gas=100, n_elements_sand=800, merge_dt=1.75e-8),
     "wet": ChargeMesh(n_elements_gas=100, n_elements_sand=600, merge_dt=1.0e-8),
 }
-"""Library defaults chosen by the work-precision study (``snakemake benchmark``):
-the cheapest tried meshes with every trusted quantity of interest (t_a, I_s,
-peak p_d; bare also peak p_so, i_so) within 0.95 % of the Richardson estimate
-(``workprecision.choose_defaults``: dry t_a 0.76 %, wet peak p_d 0.80 %, bare
-peak p_d 0.90 %).
-The paper's 100 + 400 elements leave dry t_a 1.7 % and wet peak p_d 1.5 % off;
-the bare charge is limited by the TNT mesh (100 gas elements: i_so 2.4 % off
-at any air spacing), so it takes 300 gas elements and 0.55 mm air."""
+"""Library defaults.  Dry and wet: the work-precision study's choice
+(``snakemake benchmark``), the cheapest tried meshes with every trusted
+quantity of interest (t_a, I_s, peak p_d) within 0.95 % of the Richardson
+estimate (``workprecision.choose_defaults``: dry t_a 0.76 %, wet peak p_d
+0.80 %); the paper's 100 + 400 elements leave dry t_a 1.7 % and wet peak p_d
+1.5 % off.  Bare: the cheapest tried mesh with p_so_peak, i_so and t_a within
+1 % of an independent converged finite-volume solution at every default
+stand-off (``tests/data/bare_fv_reference.json``; at 400 gas elements and
+0.55 mm air the largest errors are 0.70 %, 0.86 % and 0.94 %; 300 gas
+elements leave i_so 1.1 % off at 0.1 m); the merge floor is the 300-element
+one divided by the refinement."""
 
 
 # Documented artificial-viscosity coefficients for the charge scenes
@@ -113,7 +122,7 @@ def charge_radius(mass, density):
 
 def air_outer_radius(r_far):
     """Outer radius [m] of the bare charge's air for a farthest gauge at ``r_far``: far enough that
-    the shock reflected at the edge cannot come back to that gauge before its positive phase ends."""
+    the shock reflected at the edge cannot come back to that gauge before its negative phase ends."""
     return r_far + max(0.6, 0.6 * r_far)
 
 
@@ -289,7 +298,7 @@ def build_charge(
     shell_thickness : h [m] (0.12); for ``bare`` it only places the gauges
     rho_init, e : packing ρ̄_init and restitution e of the shell (sweepable)
     n_elements_gas, n_elements_sand : elements in the TNT and the shell
-        (default ``DEFAULT_MESH[shell]``: dry 100 + 800, wet 100 + 600, bare 300 gas;
+        (default ``DEFAULT_MESH[shell]``: dry 100 + 800, wet 100 + 600, bare 400 gas;
         the paper's mesh is 100 + 400)
     n_elements_air : air elements for ``bare`` (default: 0.55 mm spacing)
     gas_viscosity, sand_viscosity : :class:`ArtificialViscosity` coefficients
@@ -297,7 +306,7 @@ def build_charge(
     t_end : time limit [s]; reaching it before the stop criterion is an error
         unless ``stop="time"``
     stop : ``"scene"`` (default) ends the run when every gauge has seen the
-        sand's trailing edge pass (shells) or the end of the positive phase
+        sand's trailing edge pass (shells) or the end of the negative phase
         (bare); ``"time"`` runs to ``t_end`` regardless, for studies that
         compare runs at one instant
     sand_overrides : any other :class:`SandParameters` field (kappa, diameter, ...)
@@ -320,7 +329,7 @@ def build_charge(
     if stop == "time":
         stop_mode = K.STOP_TIME
     else:
-        stop_mode = K.STOP_POSITIVE_PHASE if shell == "bare" else K.STOP_TRAILING_EDGE
+        stop_mode = K.STOP_NEGATIVE_PHASE if shell == "bare" else K.STOP_TRAILING_EDGE
     # the outer body (sand or air) in the original numbering: snapshots stay on it
     orig_nodes = mesh.nodes.x[mesh.body_nodes(1)]
     scene = dict(
@@ -376,18 +385,57 @@ def _charge_energy_error(problem, stats):
     return (energy1 + work_ambient - scene["energy0"]) / scene["energy0"]
 
 
+TAIL_FRACTION = 0.1
+"""The bare charge's I_s remainder is estimated from the last this fraction of the record."""
+
+
 def _bare_variables(problem, time, p_s, p_d, fronts, t_dep):
-    t_so, i_so, i_s = _positive_phase(time, p_s, p_d, problem.scene["t_bin"])
+    scene, state = problem.scene, problem.recorder.gauge_state
+    t_so, _, i_s_positive = _positive_phase(time, p_s, p_d, scene["t_bin"])
+    t_arr = _unset_to_nan(state[K.G_T_ARRIVAL])
+    t_neg = _unset_to_nan(state[K.G_T_NEGATIVE_END])
+    i_s = state[K.G_IMPULSE].copy()
+    n_tail = max(1, int(round(TAIL_FRACTION * p_d.shape[1])))
+    tail = p_d[:, -n_tail:].sum(axis=1) * scene["t_bin"]
     return dict(
         r_shock=_series(fronts[K.FRONT_SHOCK], "m", "radius of the air shock (peak air pressure)"),
-        p_so_peak=_per_standoff(p_s.max(axis=1), "Pa", "peak side-on overpressure above ambient"),
-        i_so=_per_standoff(i_so, "Pa s", "side-on positive-phase impulse"),
-        t_so_arrival=_per_standoff(t_so, "s", "shock arrival time (overpressure first reaches half its peak)"),
-        I_s=_per_standoff(i_s, "Pa s", "stagnation impulse over the positive phase (Eq. 5.7, overpressure)"),
-        t_arrival=_per_standoff(t_so, "s", "arrival time of the air shock"),
-        t_departure=_per_standoff(t_dep, "s", "end of the positive phase"),
-        p_avg=_per_standoff(i_s / (t_dep - t_so), "Pa", "average stagnation overpressure over the positive phase"),
+        p_so_peak=_per_standoff(_unset_to_nan(state[K.G_PS_PEAK]), "Pa",
+                                "largest side-on overpressure above ambient, sampled every step at the station, "
+                                "not an interval average"),
+        t_p_so_peak=_per_standoff(_unset_to_nan(state[K.G_PS_PEAK_T]), "s", "time of p_so_peak"),
+        i_so=_per_standoff(state[K.G_I_SO].copy(), "Pa s",
+                           "side-on positive-phase impulse: integral of the overpressure from t_arrival to its first "
+                           "zero crossing (t_positive_end), summed every step"),
+        i_so_negative=_per_standoff(state[K.G_I_SO_NEGATIVE].copy(), "Pa s",
+                                    "side-on negative-phase impulse: integral of the overpressure from t_positive_end "
+                                    "to t_negative_end, summed every step"),
+        t_so_arrival=_per_standoff(t_so, "s", "shock arrival time (overpressure first reaches half its peak, from the "
+                                              "interval averages)"),
+        I_s=_per_standoff(i_s, "Pa s",
+                          "stagnation impulse, Eq. 5.7: integral of the stagnation overpressure p_d from t_arrival to "
+                          "the end of the record (summed every step from t = 0: before t_arrival the overpressure is "
+                          "below 1e-3 of ambient)"),
+        I_s_tail=_per_standoff(tail, "Pa s",
+                               f"integral of p_d over the last {TAIL_FRACTION:g} of the record: the scale of the "
+                               "remainder of I_s beyond the record"),
+        I_s_positive=_per_standoff(i_s_positive, "Pa s",
+                                   "stagnation impulse over the positive phase (interval averages from arrival to the "
+                                   "first negative overpressure)"),
+        t_arrival=_per_standoff(t_arr, "s", "arrival time of the air shock: overpressure first above 1e-3 of ambient"),
+        t_departure=_per_standoff(t_dep, "s", "end of the positive phase (first negative overpressure)"),
+        t_positive_end=_per_standoff(t_dep, "s", "end of the positive phase (first negative overpressure)"),
+        t_negative_end=_per_standoff(t_neg, "s", "end of the negative phase (overpressure back to >= 0)"),
+        p_avg=_per_standoff(i_s_positive / (t_dep - t_arr), "Pa",
+                            "average stagnation overpressure over the positive phase, I_s_positive/(t_positive_end - "
+                            "t_arrival)"),
     )
+
+
+def _unset_to_nan(row):
+    """A gauge state row with its unset marks (negative times, PEAK_UNSET) as NaN."""
+    values = row.copy()
+    values[values <= K.PEAK_UNSET] = np.nan
+    return values
 
 
 def _sand_variables(problem, fronts, mass_bins, t_arr, t_dep, impulse):
@@ -452,8 +500,15 @@ def _charge_variables(problem, stats, time, n_used):
                    + ("; overpressure above ambient" if bare else "")),
         p_d=_trace(p_d, "Pa", "stagnation pressure p_s + rho_c v^2 at the gauge (Eq. 5.4, mixture density), averaged "
                               "over the output interval"),
-        p_s_peak=_per_standoff(p_s.max(axis=1), "Pa", "peak static pressure at the gauge"),
-        p_d_peak=_per_standoff(p_d.max(axis=1), "Pa", "peak stagnation pressure at the gauge"),
+        p_s_peak=_per_standoff(_unset_to_nan(recorder.gauge_state[K.G_PS_PEAK]), "Pa",
+                               "largest static pressure p_s of the element at the station (Eq. 5.3), sampled every "
+                               "step at the station, not an interval average" + ("; overpressure" if bare else "")),
+        t_p_s_peak=_per_standoff(_unset_to_nan(recorder.gauge_state[K.G_PS_PEAK_T]), "s", "time of p_s_peak"),
+        p_d_peak=_per_standoff(_unset_to_nan(recorder.gauge_state[K.G_PD_PEAK]), "Pa",
+                               "largest stagnation pressure p_s + rho_c v^2 of the element at the station (Eq. 5.4, "
+                               "mixture density), sampled every step at the station, not an interval average"
+                               + ("; overpressure" if bare else "")),
+        t_p_d_peak=_per_standoff(_unset_to_nan(recorder.gauge_state[K.G_PD_PEAK_T]), "s", "time of p_d_peak"),
         r_gas=_series(fronts[K.FRONT_GAS], "m", "outer radius of the detonation products"),
         energy_balance_error=_scalar(_charge_energy_error(problem, stats), "1",
                                      "(total energy + work against p_a - initial energy) / initial energy"),

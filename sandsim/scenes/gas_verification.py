@@ -1,4 +1,4 @@
-"""Gas-dynamics verification scenes: the Sod shock tube and the Noh implosion.
+"""Gas-dynamics verification scenes: the Sod shock tube, the Noh implosion and the Sedov-Taylor blast.
 
 They run the same kernel as the charges (ideal gas, Eqs. 5.1-5.2, with the
 charge scenes' artificial viscosity) so that the exact solutions in
@@ -8,7 +8,7 @@ charge scenes' artificial viscosity) so that the exact solutions in
 import numpy as np
 
 from ..input_checks import check_int, check_positive
-from ..materials.ideal_gas import gas_specific_energy
+from ..materials.ideal_gas import gas_pressure, gas_specific_energy
 from ..materials.presets import GasParameters
 from ..solver import kernel as K
 from ..solver.integrate import Problem, Recorder, SolverSettings, run
@@ -68,3 +68,79 @@ def run_noh(n_elements=200, t_end=0.6, gamma=5.0 / 3.0, radius=1.0, viscosity=CH
     mesh = build_mesh(bodies, spherical=True)
     stats = run(_to_time(mesh, t_end, 0.01 * radius / n_elements, settings or SolverSettings()))
     return (*_element_centres_and_density(mesh), stats)
+
+
+SEDOV_STATIONS = (0.3, 0.5, 0.7)
+"""Gauge radii of the Sedov-Taylor scene (domain radius 1, E0 = 1, ρ0 = 1)."""
+
+
+def _sedov_settings():
+    """Default settings with the step limits lifted: the hot core's first steps are orders of magnitude
+    shorter than the rest (it expands by orders of magnitude), so a step count estimated from them is far
+    too high."""
+    settings = SolverSettings(max_steps=10**10)
+    if "wall_time_limit" in SolverSettings.__dataclass_fields__:
+        from ..solver import integrate
+
+        settings = settings.replace(wall_time_limit=integrate.WALL_TIME_LIMIT_MAX)
+    return settings
+
+
+def run_sedov(n_elements=400, energy=1.0, rho0=1.0, gamma=1.4, radius=1.0, n_deposit=2, stations=SEDOV_STATIONS,
+              t_end=None, n_bins=4000, viscosity=CHARGE_GAS_VISCOSITY, settings=None):
+    """Sedov-Taylor point blast (spherical): energy ``energy`` deposited in the first ``n_deposit`` elements of
+    a uniform cold gas (ρ0, p = 0, at rest), outer surface free; Eulerian gauges at ``stations``.
+
+    The exact solution (:mod:`sandsim.reference.sedov`) holds for a point
+    release into a pressureless gas, so the gas is cold (specific energy 0)
+    and there is no ambient pressure.  One body: the hot core is its first
+    elements (a contact between a hot and a cold body would dissipate
+    energy at the first impact of the two).  ``t_end`` defaults to the time the exact shock reaches 0.85
+    ``radius``.
+
+    Returns a dict: stations; t_arrival (the overpressure first reaches half
+    its peak, from the traces averaged over ``n_bins`` output intervals);
+    p_peak (the largest overpressure, sampled every step at the station);
+    t_peak; n_steps; wall_time_s; energy_error (total energy change over E0).
+    """
+    from ..reference.sedov import sedov_xi0
+
+    check_int("n_elements", n_elements, 8)
+    check_int("n_deposit", n_deposit, 1, n_elements // 4)
+    check_positive("energy", energy)
+    stations = np.asarray(stations, dtype=float)
+    if t_end is None:
+        t_end = (0.85 * radius / sedov_xi0(gamma)) ** 2.5 * np.sqrt(rho0 / energy)
+    check_positive("t_end", t_end)
+    nodes = np.linspace(0.0, radius, n_elements + 1)
+    r_core = nodes[n_deposit]
+    core_energy = energy / (4.0 * np.pi) / (rho0 * r_core**3 / 3.0)  # per steradian over the core's mass
+    gas = GasParameters(density=rho0, specific_energy=0.0, gamma=gamma)
+    mesh = build_mesh([Body("gas", gas, nodes, 0.0, viscosity=viscosity, density=rho0, specific_energy=0.0,
+                            fixed_first_node=True)], spherical=True)
+    el = mesh.elements
+    el.energy[:n_deposit] = core_energy
+    el.p_gas[:n_deposit] = gas_pressure(rho0, core_energy, gamma)
+    el.sig_r[:n_deposit] = -el.p_gas[:n_deposit]
+    el.sig_t[:n_deposit] = -el.p_gas[:n_deposit]
+    t_bin = t_end / n_bins
+    recorder = Recorder(t_bin=t_bin, n_bins=n_bins + 2, gauge_r=stations.copy(),
+                        gauge_body=np.full(stations.size, -1, dtype=np.int64), p_gauge_ambient=0.0)
+    c_core = np.sqrt(gamma * (gamma - 1.0) * core_energy)
+    problem = Problem(mesh, settings or _sedov_settings(), recorder, K.STOP_TIME, t_end=t_end,
+                      dt_first=0.05 * r_core / n_deposit / c_core, dt_max=t_bin)
+    stats = run(problem)
+    p_s = recorder.gauge_bins[0::3] / t_bin
+    times = (np.arange(p_s.shape[1]) + 0.5) * t_bin
+    t_arrival = np.full(stations.size, np.nan)
+    for g in range(stations.size):
+        p = p_s[g]
+        k_peak = int(np.argmax(p))
+        half = 0.5 * p[k_peak]
+        k = int(np.nonzero(p[: k_peak + 1] >= half)[0][0])
+        t_arrival[g] = np.interp(half, [p[k - 1], p[k]], [times[k - 1], times[k]]) if k > 0 else times[0]
+    e_kin = 0.5 * float(np.sum(mesh.nodes.mass * mesh.nodes.v ** 2))
+    e_int = float(np.sum(mesh.elements.mass * mesh.elements.energy))
+    return dict(stations=stations, t_arrival=t_arrival, p_peak=recorder.gauge_state[K.G_PS_PEAK].copy(),
+                t_peak=recorder.gauge_state[K.G_PS_PEAK_T].copy(), n_steps=stats["n_steps"],
+                wall_time_s=stats["wall_time_s"], energy_error=(4.0 * np.pi * (e_kin + e_int) - energy) / energy)

@@ -83,6 +83,10 @@ class Recorder:
         self.gauge_state[K.G_PHASE_DONE] = 0.0
         self.gauge_state[K.G_CURSOR] = 0.0
         self.gauge_state[K.G_MASS_INSIDE] = -1.0
+        self.gauge_state[K.G_PS_PEAK] = K.PEAK_UNSET
+        self.gauge_state[K.G_PD_PEAK] = K.PEAK_UNSET
+        self.gauge_state[K.G_I_SO] = 0.0
+        self.gauge_state[K.G_I_SO_NEGATIVE] = 0.0
         self.snap_t = np.zeros(self.n_snap)
         self.snap_rho = np.zeros((self.n_snap, n_el))
         self.snap_v = np.zeros((self.n_snap, n_el))

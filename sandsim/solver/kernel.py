@@ -182,6 +182,7 @@ STOP_SLUG = 0
 STOP_TRAILING_EDGE = 1
 STOP_POSITIVE_PHASE = 2
 STOP_TIME = 3
+STOP_NEGATIVE_PHASE = 4  # air gauges: stop once the negative phase is over at every gauge (bare charge)
 
 # --- clock vector -------------------------------------------------------------
 C_TIME = 0
@@ -220,7 +221,15 @@ G_IMPULSE = 2  # exact ∫ p_d dt between arrival and departure (sand)
 G_PHASE_DONE = 3  # 1 once the positive phase has ended (air)
 G_CURSOR = 4
 G_MASS_INSIDE = 5  # mass of the gauge's body inside r_g at the last step (-1: not yet known)
-N_GAUGE_STATE = 6
+G_PS_PEAK = 6  # largest p_s seen at the station, sampled every step (air: overpressure) [Pa]
+G_PS_PEAK_T = 7  # its time (-1: none yet)
+G_PD_PEAK = 8  # largest p_d = p_s + rho_c v^2 of the element at the station, sampled every step [Pa]
+G_PD_PEAK_T = 9  # its time (-1: none yet)
+G_I_SO = 10  # air: exact ∫ p_s dt over the positive phase (arrival to the first zero crossing)
+G_I_SO_NEGATIVE = 11  # air: exact ∫ p_s dt over the negative phase (first to second zero crossing)
+G_T_NEGATIVE_END = 12  # air: end of the negative phase, overpressure back to >= 0 (-1: not yet)
+N_GAUGE_STATE = 13
+PEAK_UNSET = -1e300  # the peak rows' value before any sample
 
 FRONT_GAS = 0
 FRONT_TRAILING = 1
@@ -1176,14 +1185,51 @@ def _gauge_sample(materials, nodes, elements, bodies, gauges, settings, gi, n_el
 
 
 @njit(cache=True, inline="always")
+def _gauge_peaks(state, gi, t, p_s, p_d):
+    """Keep the largest p_s and p_d seen at gauge ``gi`` with their times (every step, not bin averages)."""
+    if p_s > state[G_PS_PEAK, gi]:
+        state[G_PS_PEAK, gi] = p_s
+        state[G_PS_PEAK_T, gi] = t
+    if p_d > state[G_PD_PEAK, gi]:
+        state[G_PD_PEAK, gi] = p_d
+        state[G_PD_PEAK_T, gi] = t
+
+
+@njit(cache=True, inline="always")
+def _air_phases(state, gi, t, dt, p_s, flux, p_ambient):
+    """An air gauge's phases: arrival (overpressure first above 1e-3 p_a), positive phase to the first zero
+    crossing (exact side-on impulse), negative phase to the second; the stagnation impulse of Eq. 5.7
+    runs over the whole record (before arrival the overpressure is below 1e-3 p_a)."""
+    state[G_IMPULSE, gi] += p_s * dt + flux
+    if state[G_T_ARRIVAL, gi] < 0.0:
+        if p_s > 1e-3 * p_ambient:
+            state[G_T_ARRIVAL, gi] = t
+        else:
+            return
+    if state[G_PHASE_DONE, gi] == 0.0:
+        if p_s < 0.0:
+            state[G_PHASE_DONE, gi] = 1.0
+            state[G_T_DEPARTURE, gi] = t
+            state[G_I_SO_NEGATIVE, gi] += p_s * dt
+        else:
+            state[G_I_SO, gi] += p_s * dt
+    elif state[G_T_NEGATIVE_END, gi] < 0.0:
+        if p_s >= 0.0:
+            state[G_T_NEGATIVE_END, gi] = t
+        else:
+            state[G_I_SO_NEGATIVE, gi] += p_s * dt
+
+
+@njit(cache=True, inline="always")
 def record_gauges(materials, nodes, elements, bodies, gauges, settings, t_old, dt, n_el):
     """Eulerian stations: the momentum that crosses r_g in the step is Δm v_g plus p_s Δt (Eqs. 5.3-5.7).
 
     Δm comes from the Lagrangian mass inside r_g.  The step's p_s, p_d and
-    mass flux are spread over the output bins it covers.  Air gauges: arrival
-    when the overpressure first shows, phase end when it turns negative; sand
-    gauges: arrival of the leading edge, departure of the trailing edge, and
-    I_s summed exactly between them (Eq. 5.5).
+    mass flux are spread over the output bins it covers.  The peaks of p_s
+    and of p_d = p_s + ρ_c v² are the element state at the station, sampled
+    every step (:func:`_gauge_peaks`).  Air gauges: :func:`_air_phases`;
+    sand gauges: arrival of the leading edge, departure of the trailing edge,
+    and I_s summed exactly between them (Eq. 5.5).
     """
     spherical = settings[S_SPHERICAL] != 0.0
     t_bin = settings[S_T_BIN]
@@ -1207,15 +1253,10 @@ def record_gauges(materials, nodes, elements, bodies, gauges, settings, t_old, d
         _deposit(gauges.bins, 3 * gi, t_old, t, t_bin, p_s)
         _deposit(gauges.bins, 3 * gi + 1, t_old, t, t_bin, p_s + flux / dt)
         _deposit(gauges.bins, 3 * gi + 2, t_old, t, t_bin, crossed / (area * dt))
+        if k >= 0:
+            _gauge_peaks(state, gi, t, p_s, p_s + elements.mass[k] / elements.vol[k] * vel * vel)
         if k >= 0 and materials[elements.mat[k], M_TYPE] == TYPE_GAS:
-            if state[G_T_ARRIVAL, gi] < 0.0:
-                if p_s > 1e-3 * p_ambient:
-                    state[G_T_ARRIVAL, gi] = t
-            elif state[G_PHASE_DONE, gi] == 0.0 and p_s < 0.0:
-                state[G_PHASE_DONE, gi] = 1.0
-                state[G_T_DEPARTURE, gi] = t
-            if state[G_T_ARRIVAL, gi] >= 0.0 and state[G_PHASE_DONE, gi] == 0.0:
-                state[G_IMPULSE, gi] += p_s * dt + flux
+            _air_phases(state, gi, t, dt, p_s, flux, p_ambient)
         elif state[G_T_DEPARTURE, gi] < 0.0:
             if state[G_T_ARRIVAL, gi] < 0.0:
                 state[G_T_ARRIVAL, gi] = t_old
@@ -1357,7 +1398,8 @@ def stop_test(materials, nodes, elements, gauges, records, settings, steps, any_
     """The scene's stop criterion (``S_STOP_MODE``): ``STATUS_DONE`` once met, else ``STATUS_RUNNING``.
 
     Slug: :func:`_slug_done`.  Sand shell: every gauge has seen the trailing
-    edge depart.  Bare charge: the positive phase is over at every gauge.
+    edge depart.  Air gauges: the positive phase (``STOP_POSITIVE_PHASE``) or
+    the negative phase (``STOP_NEGATIVE_PHASE``) is over at every gauge.
     ``STOP_TIME``: never (the run ends at t_end).
     """
     stop_mode = int(settings[S_STOP_MODE])
@@ -1368,6 +1410,8 @@ def stop_test(materials, nodes, elements, gauges, records, settings, steps, any_
         done = _every_gauge(gauges, G_T_DEPARTURE, -1.0)
     elif stop_mode == STOP_POSITIVE_PHASE:
         done = _every_gauge(gauges, G_PHASE_DONE, 0.0)
+    elif stop_mode == STOP_NEGATIVE_PHASE:
+        done = _every_gauge(gauges, G_T_NEGATIVE_END, -1.0)
     return STATUS_DONE if done else STATUS_RUNNING
 
 

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+import sandsim
 from sandsim import plots, study
 from sandsim.io import write_netcdf
 
@@ -264,9 +265,61 @@ def test_collect_charge_pads_each_shell_on_its_own_bins(tmp_path):
     assert np.all(np.isnan(ds["r_leading"].sel(shell="bare").values))
     assert np.all(np.isnan(ds["p_so_peak"].sel(shell="wet").values))
     assert ds["shell_thickness"].dims == ("shell",) and ds["shell_thickness"].attrs["units"] == "m"
-    assert ds.attrs["charge_mass"] == 0.454
+    np.testing.assert_array_equal(ds["charge_mass"].values, 0.454)
+    assert ds["charge_mass"].attrs["units"] == "kg" and "charge_mass" not in ds.attrs
+    assert ds["n_elements_sand"].dtype.kind == "i" and list(ds["n_elements_sand"].values) == [0, 400, 400]
     study.check_dataset(ds, dict(shell=3, standoff=3, sample=None), finite=["I_s", "p_d", "r_gas"],
                         required_attrs=())
+
+
+def test_collect_charge_long_names_are_true_for_every_shell():
+    runs = {s: fake_charge(s) for s in ("bare", "dry", "wet")}
+    runs["bare"]["I_s"].attrs["long_name"] = "stagnation impulse, Eq. 5.7"
+    runs["bare"]["p_s"].attrs["long_name"] = "static overpressure"
+    runs["bare"].attrs["air_gamma"] = 1.4
+    for shell in ("dry", "wet"):
+        runs[shell].attrs.update(rho_init=0.6, sand_consolidation="elastic")
+    ds = study.collect_charge(runs)
+    assert ds["I_s"].attrs["long_name"] == study.CHARGE_LONG_NAMES["I_s"]
+    assert ds["p_s"].attrs["long_name"] == "bare: static overpressure; dry, wet: static pressure"
+    assert ds["p_so_peak"].attrs["long_name"].endswith("(bare only; NaN for dry, wet)")
+    assert ds["r_leading"].attrs["long_name"].endswith("(dry, wet only; NaN for bare)")
+    assert ds["rho_init"].dims == ("shell",) and np.isnan(ds["rho_init"].values[0])
+    assert "NaN for bare" in ds["rho_init"].attrs["long_name"] and ds["rho_init"].attrs["units"] == "1"
+    assert "NaN for dry, wet" in ds["air_gamma"].attrs["long_name"]
+    assert list(ds["sand_consolidation"].values) == ["", "elastic", "elastic"]
+    assert not any(isinstance(v, str) and v.startswith("[") for v in ds.attrs.values())  # no JSON lists
+
+
+@pytest.fixture(scope="module")
+def small_charges():
+    """Small real charge runs (coarse meshes, two gauges)."""
+    return {"bare": sandsim.run_charge("bare", standoffs=[0.1, 0.3], n_elements_gas=20),
+            "dry": sandsim.run_charge("dry", standoffs=[0.1, 0.3], n_elements_gas=20, n_elements_sand=40)}
+
+
+def test_collect_charge_of_real_runs_puts_every_setting_on_shell_with_known_units(small_charges):
+    ds = study.collect_charge(small_charges)
+    run_attrs = set().union(*(r.attrs for r in small_charges.values())) - set(study.PROVENANCE_ATTRS)
+    numeric = {k for k in run_attrs if any(isinstance(r.attrs.get(k), (int, float, np.number))
+                                           for r in small_charges.values())}
+    unknown = sorted(numeric - set(study.CHARGE_ATTRS))
+    assert not unknown, f"run attributes without a units entry in CHARGE_ATTRS: {unknown}"
+    for name in numeric:
+        assert ds[name].dims == ("shell",) and ds[name].attrs["units"] == study.CHARGE_ATTRS[name][0], name
+        assert name not in ds.attrs
+    units = {n: ds[n].attrs["units"] for n in ("ambient_pressure", "merge_dt", "t_bin", "charge_density",
+                                               "sand_kappa", "charge_specific_energy")}
+    assert units == dict(ambient_pressure="Pa", merge_dt="s", t_bin="s", charge_density="kg m-3", sand_kappa="Pa",
+                         charge_specific_energy="J kg-1")
+    np.testing.assert_array_equal(ds["merge_dt"].values, [r.attrs["merge_dt"] for r in small_charges.values()])
+    assert not any(isinstance(v, str) and v.startswith("[") for v in ds.attrs.values())
+    for name in ds.data_vars:
+        if "shell" in ds[name].dims and ds[name].dtype.kind == "f":
+            assert "units" in ds[name].attrs, name
+    for name in ("I_s", "t_arrival", "t_departure", "p_avg"):
+        assert ds[name].attrs["long_name"] == study.CHARGE_LONG_NAMES[name]
+    assert "bare: " in ds["p_d_peak"].attrs["long_name"] and "dry: " in ds["p_d_peak"].attrs["long_name"]
 
 
 def test_collect_charge_rejects_mismatched_standoffs():

@@ -22,7 +22,16 @@ study.collect_slug(...)``).
 """
 
 from .checks import check_dataset
-from .collect import RUN_ATTRS, collect_charge, collect_slug, compress, slug_runs_to_dataset
+from .collect import (
+    CHARGE_ATTRS,
+    CHARGE_LONG_NAMES,
+    CHARGE_TEXT_ATTRS,
+    RUN_ATTRS,
+    collect_charge,
+    collect_slug,
+    compress,
+    slug_runs_to_dataset,
+)
 from .grids import chunk_label, find_chunks, format_value, nearest, parse_values, plan_chunks
 from .provenance import PROVENANCE_ATTRS, physics_source_hash, source_hash
 from .records import check_record, input_differences, non_finite_numbers, normalise, read_record, stale_reason
@@ -43,6 +52,9 @@ __all__ = [
     "check_dataset",
     "compress",
     "RUN_ATTRS",
+    "CHARGE_ATTRS",
+    "CHARGE_LONG_NAMES",
+    "CHARGE_TEXT_ATTRS",
     "PROVENANCE_ATTRS",
     "normalise",
     "input_differences",

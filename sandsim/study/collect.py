@@ -333,6 +333,71 @@ def _open(item):
 
 _SHELL_ORDER = ("bare", "dry", "wet")
 
+#: Run attributes of the charge scenes: name -> (units, long_name).  Each becomes a variable on ``shell``.
+CHARGE_ATTRS = {
+    "gamma": ("1", "ratio of specific heats of the detonation products"),
+    "charge_mass": ("kg", "mass of the TNT charge"),
+    "charge_radius": ("m", "radius of the TNT charge"),
+    "charge_density": ("kg m-3", "density of the TNT charge"),
+    "charge_specific_energy": ("J kg-1", "specific energy of the detonation products"),
+    "ambient_pressure": ("Pa", "ambient pressure of the detonation products' equation of state (bare: 0, the "
+                               "ambient is carried by the air)"),
+    "shell_thickness": ("m", "thickness of the sand shell (bare: the value used to place the gauges like the "
+                             "shells')"),
+    "n_elements_gas": ("1", "number of elements of the detonation products"),
+    "n_elements_sand": ("1", "number of elements of the sand shell (0: bare)"),
+    "n_elements_air": ("1", "number of elements of the air (0: sand shells)"),
+    "n_elements": ("1", "number of elements at the start"),
+    "n_elements_final": ("1", "number of elements at the end (after merging)"),
+    "n_merges": ("1", "number of element merges"),
+    "merge_dt": ("s", "merge floor: elements whose stable step falls below this are merged"),
+    "cfl": ("1", "Courant number"),
+    "dt_growth": ("1", "largest ratio of consecutive time steps"),
+    "volume_limit": ("1", "largest relative volume change of an element in one step"),
+    "viscosity_gas_linear": ("1", "linear artificial-viscosity coefficient in the gases"),
+    "viscosity_gas_quadratic": ("1", "quadratic artificial-viscosity coefficient in the gases"),
+    "viscosity_sand_linear": ("1", "linear artificial-viscosity coefficient in the sand"),
+    "viscosity_sand_quadratic": ("1", "quadratic artificial-viscosity coefficient in the sand"),
+    "air_density": ("kg m-3", "initial air density (bare)"),
+    "air_specific_energy": ("J kg-1", "initial specific internal energy of the air (bare)"),
+    "air_gamma": ("1", "ratio of specific heats of the air (bare)"),
+    "rho_init": ("1", "initial relative density of the sand"),
+    "e": ("1", "coefficient of restitution of the sand"),
+    "kappa": ("Pa", "consolidation bulk modulus of the sand (Eq. 3.23)"),
+    "sand_rho_init": ("1", "initial relative density of the sand"),
+    "sand_e": ("1", "coefficient of restitution of the sand"),
+    "sand_rho_solid": ("kg m-3", "density of the sand grains"),
+    "sand_diameter": ("m", "sand grain diameter"),
+    "sand_rho_crit": ("1", "critical (consolidated) relative density of the sand"),
+    "sand_alpha": ("1", "Bagnold parameter alpha (Eq. 3.15)"),
+    "sand_beta": ("1", "Bagnold parameter beta (Eq. 3.15)"),
+    "sand_kappa": ("Pa", "consolidation bulk modulus of the sand (Eq. 3.23)"),
+    "sand_pore_fluid_density": ("kg m-3", "density of the fluid filling the voids of the sand"),
+    "sand_youngs_modulus": ("Pa", "Young's modulus of the consolidated sand (App. B1)"),
+    "sand_poisson_ratio": ("1", "Poisson's ratio of the consolidated sand (App. B1)"),
+    "sand_yield_strength": ("Pa", "yield strength of the consolidated sand (App. B1)"),
+    "sand_friction": ("1", "friction constant of the consolidated sand (App. B1)"),
+    "sand_ref_strain_rate": ("s-1", "reference strain rate of the consolidated sand (App. B1)"),
+    "sand_rate_exponent": ("1", "rate exponent of the consolidated sand (App. B1)"),
+    **{k: v for k, v in RUN_ATTRS.items() if k != "slug_length"},
+}
+
+#: Text run attributes of the charge scenes: name -> long_name.
+CHARGE_TEXT_ATTRS = {
+    "sand_consolidation": "consolidation model of the sand (empty: no sand)",
+}
+
+#: Shell-neutral long names of charge variables whose per-run long names differ between shells.
+CHARGE_LONG_NAMES = {
+    "I_s": "impulse per unit area at the gauge: Eq. 5.5 (sand, t_a to t_e) or Eq. 5.7 (bare, whole record)",
+    "t_arrival": "arrival time at the gauge (sand front or air shock): sand, the sand's leading edge reaches the "
+                 "gauge; bare, overpressure first above 1e-3 of ambient",
+    "t_departure": "end of the load at the gauge: sand, the sand's trailing edge leaves the gauge; bare, end of the "
+                   "positive phase (first negative overpressure)",
+    "p_avg": "average pressure at the gauge: sand, I_s/(t_departure - t_arrival) (Eq. 5.6); bare, "
+             "I_s_positive/(t_positive_end - t_arrival)",
+}
+
 
 def collect_charge(runs):
     """Stack ``sandsim.run_charge`` datasets along a ``shell`` dimension.
@@ -385,13 +450,17 @@ def collect_charge(runs):
             continue  # profiles or other extras are not part of the collected study
         new_dims = ("shell",) + tuple("sample" if d == "time" else d for d in dims)
         sizes = {"standoff": n_so, "time": n_sample}
-        arr = np.full((n_sh,) + tuple(sizes[d] for d in dims), np.nan)
+        keep_int = (np.issubdtype(ref.dtype, np.integer) and "time" not in dims
+                    and all(name in ds.variables for _, ds in items))
+        arr = np.full((n_sh,) + tuple(sizes[d] for d in dims), 0 if keep_int else np.nan,
+                      dtype=ref.dtype if keep_int else float)
         for i, (_, ds) in enumerate(items):
             if name not in ds.variables:
                 continue
-            vals = ds[name].transpose(*dims).values.astype(float)
+            vals = ds[name].transpose(*dims).values.astype(arr.dtype)
             arr[(i,) + tuple(slice(0, s) for s in vals.shape)] = vals
-        out[name] = _da(arr, new_dims, **_units(ref))
+        extra = {k: v for k, v in ref.attrs.items() if k not in ("units", "long_name")}
+        out[name] = _da(arr, new_dims, **_charge_units(name, items), **extra)
     t = np.full((n_sh, n_sample), np.nan)
     for i, (_, ds) in enumerate(items):
         if "time" in ds.coords:
@@ -399,16 +468,8 @@ def collect_charge(runs):
     time_ref = next(ds["time"] for _, ds in items if "time" in ds.coords)
     so_ref = items[0][1]["standoff"]
 
-    common, varying = _split_attrs([dict(ds.attrs) for _, ds in items], ())
-    common.pop("shell", None)
-    varying.pop("shell", None)
-    for name, values in varying.items():
-        units, long_name = RUN_ATTRS.get(name, ("1", f"run attribute {name}"))
-        if name in ("charge_mass",):
-            units = "kg"
-        elif name in ("shell_thickness",):
-            units = "m"
-        out[name] = _da(np.asarray(values), ("shell",), units, long_name)
+    common, settings = _charge_settings(items)
+    out.update(settings)
     coords = dict(
         shell=_da(np.asarray(shells, dtype=object), ("shell",), "1",
                   "charge configuration (bare, dry or wet sand shell)"),
@@ -421,6 +482,66 @@ def collect_charge(runs):
     ds = xr.Dataset(out, coords=coords)
     ds.attrs.update(common)
     return ds
+
+
+def _charge_units(name, items):
+    """units and a long_name of variable ``name`` true for every collected shell."""
+    having = [(shell, ds[name]) for shell, ds in items if name in ds.variables]
+    units = {da.attrs.get("units", "1") for _, da in having}
+    if len(units) > 1:
+        raise ValueError(f"variable {name!r} has different units in the shells: "
+                         + ", ".join(f"{shell}: {da.attrs.get('units')}" for shell, da in having))
+    names = {}
+    for shell, da in having:
+        names.setdefault(da.attrs.get("long_name", name), []).append(shell)
+    if len(names) == 1:
+        long_name = next(iter(names))
+    elif name in CHARGE_LONG_NAMES:
+        long_name = CHARGE_LONG_NAMES[name]
+    else:
+        long_name = "; ".join(f"{', '.join(shells)}: {text}" for text, shells in names.items())
+    missing = [shell for shell, ds in items if name not in ds.variables]
+    if missing:
+        long_name += f" ({', '.join(s for s, _ in having)} only; NaN for {', '.join(missing)})"
+    return dict(units=units.pop(), long_name=long_name)
+
+
+def _is_number(value):
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def _charge_settings(items):
+    """Global attributes (text equal in every shell) and the per-shell settings as variables on ``shell``.
+
+    ``config`` and ``config_hash`` are left out: the collecting step writes those of the study.
+    """
+    keys = []
+    for _, ds in items:
+        keys.extend(k for k in ds.attrs if k not in keys and k not in PROVENANCE_ATTRS
+                    and k not in ("shell", "config", "config_hash"))
+    common, variables = {}, {}
+    for key in keys:
+        values = [ds.attrs.get(key) for _, ds in items]
+        present = [v for v in values if v is not None]
+        missing = [shell for (shell, _), v in zip(items, values) if v is None]
+        suffix = f" (NaN for {', '.join(missing)})" if missing else ""
+        if all(_is_number(v) for v in present):
+            units, long_name = CHARGE_ATTRS.get(key, (None, f"run attribute {key} (units not known)"))
+            all_int = not missing and all(isinstance(v, numbers.Integral) for v in present)
+            arr = np.asarray(values if all_int else [math.nan if v is None else float(v) for v in values])
+            attrs = dict(long_name=long_name + suffix)
+            if units is not None:
+                attrs["units"] = units
+            variables[key] = _da(arr, ("shell",), **attrs)
+        elif not missing and all(_equal(v, values[0]) for v in values[1:]):
+            common[key] = values[0]
+        else:
+            long_name = CHARGE_TEXT_ATTRS.get(key, f"run attribute {key}")
+            text = np.asarray(["" if v is None else str(v) for v in values], dtype=object)
+            variables[key] = _da(text, ("shell",), None, long_name + (f" (empty for {', '.join(missing)})"
+                                                                       if missing else ""))
+            del variables[key].attrs["units"]
+    return common, variables
 
 
 def compress(ds, min_size=1000, complevel=4):

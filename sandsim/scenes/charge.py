@@ -523,8 +523,67 @@ def _charge_variables(problem, stats, time, n_used):
         data.update(_bare_variables(problem, time, p_s, p_d, fronts, t_dep))
     else:
         data.update(_sand_variables(problem, fronts, gauge_bins[2::3], t_arr, t_dep, gauge_state[K.G_IMPULSE].copy()))
+        data.update(_split_peaks(time, p_d, gauge_bins[2::3]))
+    data.update(_quality_variables(problem, stats, time, p_d, t_arr, t_dep, data))
     data.update(_profile_variables(problem))
     return data
+
+
+def _load_window(time, t_arr, t_dep):
+    """Output intervals whose centres lie in [t_arrival, t_departure] (to the end of the record where the load
+    has not ended); all False where it never arrived."""
+    t_end = np.where(np.isfinite(t_dep), t_dep, np.inf)
+    return (time[None, :] >= t_arr[:, None]) & (time[None, :] <= t_end[:, None])
+
+
+def _quality_variables(problem, stats, time, p_d, t_arr, t_dep, data):
+    """Per-gauge roughness of p_d over the load, steps over the CFL minimum, and the per-gauge quality flag."""
+    from . import flags
+
+    window = _load_window(time, t_arr, t_dep)
+    roughness = np.array([flags.trace_roughness(p_d[g, window[g]]) for g in range(p_d.shape[0])])
+    # build_charge starts at half the stable step of the initial mesh
+    over_cfl = flags.steps_over_cfl_minimum(stats["n_steps"], stats["time"], problem.settings.cfl,
+                                            2.0 * problem.dt_first)
+    eta = float(data["eta_A5"]) if "eta_A5" in data else math.nan
+    flag = np.array([flags.quality_flag(roughness=r, eta=eta, steps_over_cfl=over_cfl) for r in roughness],
+                    dtype=np.int32)
+    flag_attrs = flags.flag_attributes()
+    flag_attrs["long_name"] = "quality flag of the gauge (bit field; 0: no condition met)"
+    flag_attrs["comment"] += ("; per gauge: rough_trace from trace_roughness, eta_not_small from eta_A5 (sand), "
+                              "far_over_cfl_minimum from steps_over_cfl_minimum (the run's)")
+    return dict(
+        trace_roughness=_per_standoff(roughness, "1", "rms change of p_d between output intervals over its mean, "
+                                                      "over the load (t_arrival to t_departure; 0: smooth, ~1: "
+                                                      "rattles); NaN where nothing arrived"),
+        steps_over_cfl_minimum=_scalar(over_cfl, "1", "steps taken / steps at CFL x the stable step of the initial "
+                                                      "mesh over the run"),
+        quality_flag=xr.DataArray(flag, dims="standoff", attrs=flag_attrs),
+    )
+
+
+def _split_peaks(time, p_d, mass_bins):
+    """Peaks of the p_d trace before and after the time its cumulative mass flux reaches half its total."""
+    n_g = p_d.shape[0]
+    t_half = np.full(n_g, np.nan)
+    leading = np.full(n_g, np.nan)
+    trailing = np.full(n_g, np.nan)
+    for g in range(n_g):
+        cumulative = np.cumsum(mass_bins[g])
+        if not cumulative.size or not cumulative[-1] > 0.0:
+            continue
+        k = int(np.searchsorted(cumulative, 0.5 * cumulative[-1]))
+        t_half[g] = time[k]
+        leading[g] = float(np.max(p_d[g, :k + 1]))
+        trailing[g] = float(np.max(p_d[g, k:]))
+    split = "the output interval in which the cumulative mass flux through the gauge reaches half its total"
+    return dict(
+        t_mass_half=_per_standoff(t_half, "s", f"centre of {split} (the split between leading and trailing sand)"),
+        p_d_peak_leading=_per_standoff(leading, "Pa", f"largest p_d (output-interval average) up to and including "
+                                                      f"{split}: the leading half of the sand by mass"),
+        p_d_peak_trailing=_per_standoff(trailing, "Pa", f"largest p_d (output-interval average) from {split} on: "
+                                                        f"the trailing half of the sand by mass"),
+    )
 
 
 def _charge_attrs(problem, stats):
@@ -558,7 +617,11 @@ def assemble_charge(problem, stats):
 
     Gauge traces p_s, p_d (standoff, time) and their peaks; fronts; I_s,
     p_avg, arrival and departure per stand-off (bare: also the side-on
-    positive phase); conservation diagnostics; profiles of the outer body.
+    positive phase; sand: also the p_d peaks of the leading and trailing
+    halves of the sand by mass); per-gauge ``trace_roughness`` of p_d and
+    ``quality_flag`` (:mod:`sandsim.scenes.flags`), the run's
+    ``steps_over_cfl_minimum``; conservation diagnostics; profiles of the
+    outer body.
     """
     scene = problem.scene
     t_bin = scene["t_bin"]

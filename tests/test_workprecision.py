@@ -153,6 +153,37 @@ def test_ladder_dataset_references_orders_and_choice_on_synthetic_data():
     assert "loose_slug" in wp.work_precision_table(ds.merge(wp.choose_defaults(ds, 0.01)))
 
 
+def test_bare_family_is_verified_against_the_finite_volume_reference():
+    """The bare family's p_so_peak, t_arrival and i_so take the stored finite-volume estimate as reference (status
+    external), its ladder's Richardson estimate kept as reference_richardson; its other QoIs keep the ladder's."""
+    import json
+
+    fv = json.loads(wp.EXTERNAL_REFERENCES["bare"].read_text())
+    table = wp.external_reference("bare")
+    assert table[("i_so", 0.3)][0] == fv["i_so"]["estimate"][2] and len(table) == 3 * len(fv["standoffs"])
+    assert wp.external_reference("dry") == {}
+    full = next(f for f in wp.study_families(quick=True) if f.name == "bare")
+    assert "400 gas" in full.description and "0.55 mm" in full.description  # the library default, DEFAULT_MESH
+    family = wp.Family(full.name, full.kind, full.params, full.scales, full.options[:1])
+    quantities = wp.family_quantities(family)
+    q_star = [2.0 * table.get((q, s), (1.0, 0.0))[0] for q, s in quantities]  # the ladder converges elsewhere
+    raw = synthetic_raw(family, q_star, [0.1 * q for q in q_star], [1.0] * len(q_star), cost=[1e-3])
+    ds = wp.ladder_dataset([family], raw, tolerance=0.01, repeats=1)
+    sel = ds.sel(family="bare")
+    for (q, s), label in zip(quantities, [wp.quantity_label(q, s) for q, s in quantities]):
+        ref, rich = float(sel.reference.sel(quantity=label)), float(sel.reference_richardson.sel(quantity=label))
+        status = int(sel.reference_status.sel(quantity=label))
+        assert rich == pytest.approx(q_star[quantities.index((q, s))], rel=1e-9)
+        if (q, s) in table:
+            assert ref == table[(q, s)][0] and status == wp.STATUS_EXTERNAL
+            err = sel.rel_error.sel(option="default", quantity=label).values
+            err_r = sel.rel_error_richardson.sel(option="default", quantity=label).values
+            assert np.all(err > 0.9) and np.all(err_r < 0.1)  # twice the FV value vs the ladder's own limit
+        else:
+            assert ref == rich and status == wp.STATUS_EXTRAPOLATED
+    assert "Richardson" in wp.reference_table(ds) and "p_so_peak@0.1m" in wp.reference_table(ds)
+
+
 def test_untrusted_quantities_are_excluded_from_the_choice():
     family = wp.Family("dense_slug", "slug", dict(rho_init=0.6, e=0.01, v0=500.0), (0.25, 0.5, 1.0),
                        (wp.OptionSet("default", "defaults"),))

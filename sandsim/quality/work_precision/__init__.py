@@ -46,9 +46,11 @@ from .families import (
 )
 from .references import (
     DEFAULT_TOLERANCE,
+    EXTERNAL_REFERENCES,
     MIN_ORDER,
     NOISE_FRACTION,
     STATUS_EXACT,
+    STATUS_EXTERNAL,
     STATUS_EXTRAPOLATED,
     STATUS_LOW_ORDER,
     STATUS_NAMES,
@@ -59,6 +61,7 @@ from .references import (
     TRUST_OK,
     TRUST_REPORTED,
     TRUST_UNRESOLVED,
+    external_reference,
     fitted_exponent,
     fitted_order,
     gas_density_error,
@@ -67,7 +70,7 @@ from .references import (
     richardson,
 )
 from .skips import SkipResult, run_skip_study, skip_dataset
-from .tables import defaults_table, full_report, orders_table, skip_table, work_precision_table
+from .tables import defaults_table, full_report, orders_table, reference_table, skip_table, work_precision_table
 
 __all__ = [
     "STANDOFFS",
@@ -80,6 +83,10 @@ __all__ = [
     "TIME_TIE",
     "LIBRARY_DEFAULTS",
     "STATUS_EXTRAPOLATED",
+    "STATUS_EXTERNAL",
+    "EXTERNAL_REFERENCES",
+    "external_reference",
+    "reference_table",
     "STATUS_NON_MONOTONE",
     "STATUS_LOW_ORDER",
     "STATUS_EXACT",

@@ -18,6 +18,7 @@ from .references import (
     MIN_ORDER,
     NOISE_FRACTION,
     STATUS_EXACT,
+    STATUS_EXTERNAL,
     STATUS_EXTRAPOLATED,
     STATUS_NAMES,
     TRUST_LARGE_CORRECTION,
@@ -26,6 +27,7 @@ from .references import (
     TRUST_OK,
     TRUST_REPORTED,
     TRUST_UNRESOLVED,
+    external_reference,
     fitted_exponent,
     fitted_order,
     relative_change,
@@ -69,7 +71,8 @@ def ladder_dataset(families, raw, tolerance=DEFAULT_TOLERANCE, repeats=3):
     wall_rep = nan(F, O, L, n_rep)
     determ = np.full((F, O, L), -1, dtype=np.int64)
     scale = nan(F, L)
-    ref, ref_fin, ref_an = nan(F, Q), nan(F, Q), nan(F, Q)
+    ref, ref_fin, ref_an, ref_rich = nan(F, Q), nan(F, Q), nan(F, Q), nan(F, Q)
+    rel_err_rich = nan(F, O, L, Q)
     ref_status = np.full((F, Q), -1, dtype=np.int64)
     trusted = np.zeros((F, Q), dtype=np.int64)
     trust_code = np.full((F, Q), -1, dtype=np.int64)
@@ -107,6 +110,9 @@ def ladder_dataset(families, raw, tolerance=DEFAULT_TOLERANCE, repeats=3):
         j0 = options.index(fam.default_option.name)
         ks = [k for k in fam.levels(fam.default_option)]
         exact = fam.kind == "gas"
+        external = {}
+        if fam.kind == "charge":
+            external = {quantity_label(q, s): v for (q, s), v in external_reference(fam.params["shell"]).items()}
         for c in cols:
             series = value[i, j0, ks, c]
             if exact:
@@ -115,8 +121,13 @@ def ladder_dataset(families, raw, tolerance=DEFAULT_TOLERANCE, repeats=3):
                 continue
             q_star, _, status = richardson(*series[-3:])
             ref[i, c], ref_status[i, c], ref_fin[i, c] = q_star, status, series[-1]
+            ref_rich[i, c] = q_star
             fin_change[i, c] = 0.0 if series[-1] == series[-2] else float(relative_change(series[-1], series[-2]))
-            if status == STATUS_EXTRAPOLATED:
+            if labels[c] in external:
+                ref[i, c], correction = external[labels[c]]
+                ref_status[i, c] = STATUS_EXTERNAL
+                trust_code[i, c] = TRUST_OK if correction <= tolerance else TRUST_LARGE_CORRECTION
+            elif status == STATUS_EXTRAPOLATED:
                 resolved = float(relative_change(series[-1], q_star)) <= tolerance
                 trust_code[i, c] = TRUST_OK if resolved else TRUST_LARGE_CORRECTION
             else:
@@ -151,6 +162,7 @@ def ladder_dataset(families, raw, tolerance=DEFAULT_TOLERANCE, repeats=3):
                     rich[i, j, c] = 0.0
                     continue
                 rel_err[i, j, ks, c] = relative_change(value[i, j, ks, c], ref[i, c])
+                rel_err_rich[i, j, ks, c] = relative_change(value[i, j, ks, c], ref_rich[i, c])
                 if np.isfinite(ref_an[i, c]):
                     rel_err_an[i, j, ks, c] = relative_change(value[i, j, ks, c], ref_an[i, c])
                 if len(ks) >= 3:
@@ -182,7 +194,11 @@ def ladder_dataset(families, raw, tolerance=DEFAULT_TOLERANCE, repeats=3):
             value=var(value, D4, "see quantity_units",
                       "value of the quantity of interest (units per quantity: quantity_units)"),
             rel_error=var(rel_err, D4, "1", "relative error |q - q_ref| / |q_ref| against the family reference "
-                          "(Richardson estimate of the default ladder; exact solution for sod/noh)"),
+                          "(the independent solution where reference_status says so, else the Richardson estimate "
+                          "of the default ladder; exact solution for sod/noh)"),
+            rel_error_richardson=var(rel_err_rich, D4, "1", "relative error against the Richardson estimate of the "
+                                     "default ladder (reference_richardson), also where an independent reference "
+                                     "exists"),
             rel_error_analytic=var(rel_err_an, D4, "1", "relative error against the analytic reference (Appendix C for "
                                    "the loose slug's p_plateau, t_pulse; exact solution for sod/noh)"),
             max_rel_error=var(max_err, D3, "1", "largest rel_error over the family's trusted quantities"),
@@ -198,8 +214,13 @@ def ladder_dataset(families, raw, tolerance=DEFAULT_TOLERANCE, repeats=3):
             deterministic=var(determ, D3, "1", "1: all repeats gave identical QoIs and step counts; -1: not run"),
             level_scale=var(scale, ("family", "level"), "1",
                             "element-count factor of the level relative to the library default"),
-            reference=var(ref, DFQ, "see quantity_units", "reference value: Richardson estimate from the 3 finest "
-                          "default levels (finest where not extrapolated; 0 error for sod/noh)"),
+            reference=var(ref, DFQ, "see quantity_units", "reference value: an independent converged solution "
+                          "where one exists (reference_status 4: the bare charge's p_so_peak, t_arrival, i_so from "
+                          "finite volumes), else the Richardson estimate from the 3 finest default levels (finest "
+                          "where not extrapolated; 0 error for sod/noh)"),
+            reference_richardson=var(ref_rich, DFQ, "see quantity_units",
+                                     "Richardson estimate from the 3 finest default levels (finest where not "
+                                     "extrapolated): the ladder's own reference, reported beside an independent one"),
             reference_finest=var(ref_fin, DFQ, "see quantity_units", "value at the finest level of the default option"),
             reference_analytic=var(ref_an, DFQ, "see quantity_units", "analytic reference where one exists"),
             reference_status=var(ref_status, DFQ, "1", "how the reference was obtained: "

@@ -230,7 +230,10 @@ SAND_CANDIDATES = tuple((n, m) for n in (600, 800) for m in (2e-8, 1.5e-8, 1e-8)
 (t_a, peak p_d) and the merge floor, not from the gas."""
 BARE_CANDIDATES = ((200, 1.0e-3), (300, 1.0e-3), (400, 1.0e-3), (300, 0.7e-3), (400, 0.7e-3))
 """(n_elements_gas, air spacing [m]) tried for the bare charge: its i_so error
-comes from the TNT mesh (100 gas elements: 2.4 % at any air spacing)."""
+comes from the TNT mesh (100 gas elements: 2.4 % at any air spacing).  The
+library default (``DEFAULT_MESH["bare"]``: 400 gas, 0.55 mm air) is the
+cheapest with p_so_peak, i_so and t_arrival within 1 % of the finite-volume
+reference at every stand-off; it is measured as the library defaults."""
 
 
 def default_candidates(family, quick=False):
@@ -284,6 +287,7 @@ def run_default_candidates(families, ds, repeats=3, quick=False, log=None):
         if fam.kind not in ("slug", "charge") or fam.name not in ds.family.values:
             continue
         ref = ds.reference.sel(family=fam.name)
+        ref_rich = ds.reference_richardson.sel(family=fam.name) if "reference_richardson" in ds else ref
         trusted = ds.trusted.sel(family=fam.name)
         for name, description, over in default_candidates(fam, quick):
             if fam.kind == "slug":
@@ -293,15 +297,17 @@ def run_default_candidates(families, ds, repeats=3, quick=False, log=None):
             wall, out = median_call(call, repeats)
             values = qoi_values(fam, out)
             err = np.full(len(labels), np.nan)
+            err_rich = np.full(len(labels), np.nan)
             for lab, v in values.items():
                 err[labels.index(lab)] = float(relative_change(v, float(ref.sel(quantity=lab))))
+                err_rich[labels.index(lab)] = float(relative_change(v, float(ref_rich.sel(quantity=lab))))
             use = err[(trusted.values == 1) & np.isfinite(err)]
             a = out.attrs
             n_outer = int(a.get("n_elements_sand", 0)) + int(a.get("n_elements_air", 0))
             rows.append(dict(name=f"{fam.name}:{name}", family=fam.name, description=description,
                              library=name == LIBRARY_DEFAULTS, wall=wall, steps=int(a["n_steps"]),
                              n_elements=int(a["n_elements"]), n_gas=int(a.get("n_elements_gas", 0)), n_outer=n_outer,
-                             cfl=float(a["cfl"]), merge_dt=float(a.get("merge_dt", 0.0)), err=err,
+                             cfl=float(a["cfl"]), merge_dt=float(a.get("merge_dt", 0.0)), err=err, err_rich=err_rich,
                              max_err=float(use.max()) if use.size else math.nan,
                              worst=str(labels[int(np.nanargmax(np.where((trusted.values == 1), err, np.nan)))])
                              if use.size else ""))
@@ -324,7 +330,12 @@ def run_default_candidates(families, ds, repeats=3, quick=False, log=None):
         candidate_max_rel_error=arr("max_err", "1", "largest relative error over the family's trusted QoIs"),
         candidate_rel_error=xr.DataArray(np.array([r["err"] for r in rows]).reshape(len(rows), len(labels)),
                                          dims=("candidate", "quantity"), attrs=dict(
-            units="1", long_name="relative error of each QoI against the ladder's reference")),
+            units="1", long_name="relative error of each QoI against the family reference (the independent "
+                                 "solution where one exists, else the ladder's Richardson estimate)")),
+        candidate_rel_error_richardson=xr.DataArray(
+            np.array([r["err_rich"] for r in rows]).reshape(len(rows), len(labels)), dims=("candidate", "quantity"),
+            attrs=dict(units="1", long_name="relative error of each QoI against the ladder's Richardson estimate "
+                                            "(reference_richardson)")),
     ), coords=dict(
         candidate=xr.DataArray([r["name"] for r in rows], dims=D, attrs=dict(long_name="family:candidate")),
         candidate_family=xr.DataArray([r["family"] for r in rows], dims=D, attrs=dict(long_name="family")),

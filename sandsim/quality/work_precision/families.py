@@ -18,7 +18,13 @@ Quantities of interest (QoIs, :func:`family_quantities`): slug ``I_ratio``,
 ``p_plateau``, ``p_peak`` (after the impact transient), ``t_pulse``, and
 ``p_impact`` (the impact spike: reported, never chosen on, ``REPORTED_QOIS``); charges ``t_arrival``, ``I_s``,
 ``p_d_peak``, ``p_s_peak`` per stand-off and, for the bare charge,
-``p_so_peak``, ``i_so``, ``t_so_arrival``; Sod and Noh the relative L1 error
+``p_so_peak``, ``i_so``, ``t_so_arrival``.  The charge peaks are the scene's
+true peaks (the gauge element's state sampled every step, not an
+output-interval average), so they can be compared with references sampled as
+peaks: the bare family's ``p_so_peak``, ``t_arrival`` and ``i_so`` are
+verified against an independent finite-volume solution
+(:data:`~sandsim.quality.work_precision.references.EXTERNAL_REFERENCES`), its
+ladder's Richardson estimate reported beside it.  Sod and Noh the relative L1 error
 of the density against the exact solution
 (:func:`~sandsim.quality.work_precision.references.gas_density_error`).
 """
@@ -153,7 +159,7 @@ def study_families(quick=False):
     estimate), the finest being the paper's mesh, and two or three option
     sets per family.
     """
-    from ...scenes.charge import CHARGE_GAS_VISCOSITY
+    from ...scenes.charge import CHARGE_GAS_VISCOSITY, DEFAULT_MESH, PAPER_N_ELEMENTS_GAS
     from ...scenes.slug import PAPER_N_ELEMENTS
 
     gas_visc = CHARGE_GAS_VISCOSITY
@@ -198,6 +204,7 @@ def study_families(quick=False):
         gas_opts = (OptionSet("default", default_desc),) + common(None) + (
             OptionSet("viscosity_low", f"artificial viscosity ({low_visc[0]:g}, {low_visc[1]:g})", viscosity=low_visc),)
     n_slug = PAPER_N_ELEMENTS
+    bare_mesh = DEFAULT_MESH["bare"]
     return (
         Family("loose_slug", "slug", dict(rho_init=0.1, e=0.9, v0=500.0), slug_scales, loose_opts,
                description=f"slug rho_init=0.1, e=0.9, v0=500 m/s (scale 1: {n_slug} elements)", analytic=True),
@@ -205,7 +212,10 @@ def study_families(quick=False):
                description=f"slug rho_init=0.6, e=0.01, v0=500 m/s (scale 1: {n_slug} elements)"),
         Family("dry", "charge", dict(shell="dry"), charge_scales, sand_opts, description="dry sand shell"),
         Family("wet", "charge", dict(shell="wet"), charge_scales, sand_opts, description="wet sand shell"),
-        Family("bare", "charge", dict(shell="bare"), charge_scales, bare_opts, description="bare charge in air"),
+        Family("bare", "charge", dict(shell="bare"), charge_scales, bare_opts,
+               description=f"bare charge in air (scale 1: the paper's {PAPER_N_ELEMENTS_GAS} gas, 1 mm air; library "
+                           f"default {bare_mesh.n_elements_gas} gas, {bare_mesh.air_spacing * 1e3:g} mm air, "
+                           f"merge_dt {bare_mesh.merge_dt:g} s)"),
         Family("sod", "gas", dict(problem="sod"), gas_scales, gas_opts, description="Sod shock tube, t = 0.2"),
         Family("noh", "gas", dict(problem="noh"), gas_scales, gas_opts, description="spherical Noh, t = 0.6"),
     )

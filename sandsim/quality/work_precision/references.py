@@ -3,7 +3,11 @@
 The reference value of each QoI is the Richardson estimate from the three
 finest levels of the family's default option set (:func:`richardson`), the
 finest value where the estimate is not trustworthy; Sod and Noh use the exact
-solution (reference error 0, :func:`gas_density_error`).  The loose slug is
+solution (reference error 0, :func:`gas_density_error`).  Where an
+independent converged solution exists (:data:`EXTERNAL_REFERENCES`: the bare
+charge's ``p_so_peak``, ``t_arrival`` and ``i_so`` from a finite-volume
+solution, its peaks sampled as peaks, :func:`external_reference`), it is the
+reference, and the ladder's own Richardson estimate is kept beside it.  The loose slug is
 also compared with Appendix C (``p_analytic``, ``t_pulse_analytic``), a
 model-level reference the numerical solution need not converge to.  A QoI is
 *trusted* (used by :func:`~sandsim.quality.work_precision.defaults.choose_defaults`)
@@ -14,7 +18,9 @@ pressures that are gauge noise) are reported, never hidden.
 
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -25,12 +31,24 @@ STATUS_EXTRAPOLATED = 0
 STATUS_NON_MONOTONE = 1
 STATUS_LOW_ORDER = 2
 STATUS_EXACT = 3
+STATUS_EXTERNAL = 4
 STATUS_NAMES = {
     STATUS_EXTRAPOLATED: "extrapolated",
     STATUS_NON_MONOTONE: "non-monotone or zero differences (finest level used)",
     STATUS_LOW_ORDER: "order below min_order (finest level used)",
     STATUS_EXACT: "exact reference",
+    STATUS_EXTERNAL: "independent converged solution (EXTERNAL_REFERENCES)",
 }
+
+EXTERNAL_REFERENCES = {
+    "bare": Path(__file__).resolve().parents[3] / "tests" / "data" / "bare_fv_reference.json",
+}
+"""Independent references per charge shell: a JSON file with ``standoffs`` and, per QoI,
+``estimate`` (the converged value per stand-off) and ``finest_minus_estimate_rel`` (its own
+extrapolation correction).  The bare charge's is a finite-volume solution (PyClaw, HLLE,
+0.5-0.0625 mm cells, Richardson-extrapolated) of the same γ = 1.4 products and air, with
+the scene's definitions: arrival at 1e-3 of ambient, ``p_so_peak`` the largest
+overpressure sampled every step, ``i_so`` to the first zero crossing."""
 
 TRUST_OK = 0
 TRUST_UNRESOLVED = 1
@@ -55,6 +73,27 @@ MIN_ORDER = 0.5
 """Observed orders below this are reported, but not used to extrapolate: a
 correction (q_h - q_2h)/(2^p - 1) with p << 1 amplifies the last difference
 many times and is not an asymptotic estimate."""
+
+
+def external_reference(shell, path=None):
+    """{(qoi, standoff): (estimate, |its extrapolation correction|)} of the independent reference of ``shell``.
+
+    Empty where the shell has none or its file is missing (an installed
+    package without the test data): the ladder's Richardson estimate is then
+    the reference.
+    """
+    path = Path(path) if path is not None else EXTERNAL_REFERENCES.get(shell)
+    if path is None or not path.is_file():
+        return {}
+    data = json.loads(path.read_text())
+    out = {}
+    for qoi, entry in data.items():
+        if not isinstance(entry, dict) or "estimate" not in entry:
+            continue
+        corrections = entry.get("finest_minus_estimate_rel", [math.nan] * len(entry["estimate"]))
+        for s, value, corr in zip(data["standoffs"], entry["estimate"], corrections):
+            out[(qoi, float(s))] = (float(value), abs(float(corr)))
+    return out
 
 
 def observed_order(q_coarse, q_mid, q_fine, ratio=2.0):

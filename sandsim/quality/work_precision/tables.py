@@ -8,7 +8,13 @@ import numpy as np
 
 from .defaults import SELECTION_MARGIN, TIME_TIE
 from .families import VERIFICATION_FAMILIES
-from .references import DEFAULT_TOLERANCE, TRUST_LARGE_CORRECTION, TRUST_NOISE, TRUST_UNRESOLVED
+from .references import (
+    DEFAULT_TOLERANCE,
+    STATUS_EXTERNAL,
+    TRUST_LARGE_CORRECTION,
+    TRUST_NOISE,
+    TRUST_UNRESOLVED,
+)
 
 
 def _fmt(x, spec=".3g"):
@@ -92,6 +98,36 @@ def work_precision_table(ds):
         parts = [f"{q}={_fmt(_qoi_error_at(ds, fam, 'default', k, q)[0], '.2e')}" for q in family_qois(ds, fam)]
         lines.append(f"  {fam:11s} n={float(ds.n_elements.sel(family=fam, option='default').values[k]):6.0f} "
                      f"t={float(ds.wall_time.sel(family=fam, option='default').values[k]):7.3f} s  " + ", ".join(parts))
+    return "\n".join(lines)
+
+
+def reference_table(ds):
+    """Quantities with an independent reference: it, the ladder's Richardson estimate, and the library
+    default's error against each (the second a reported column only)."""
+    if "reference_richardson" not in ds:
+        return ""
+    external = ds.reference_status.values == STATUS_EXTERNAL
+    if not np.any(external):
+        return ""
+    lines = ["Independent references (reference_status 4) and the ladder's own Richardson estimate; errors of the "
+             "library defaults against each", ""]
+    head = (f"{'family':8s} {'quantity':18s} {'reference':>12s} {'Richardson':>12s} {'R/ref-1':>9s} "
+            f"{'err(ref)':>9s} {'err(R)':>9s}")
+    lines += [head, "-" * len(head)]
+    for i, fam in enumerate(ds.family.values):
+        lib = None
+        if "candidate" in ds.dims:
+            rows = np.nonzero((ds.candidate_family.values == fam) & (ds.candidate_is_library_default.values == 1))[0]
+            lib = int(rows[0]) if rows.size else None
+        for c in np.nonzero(external[i])[0]:
+            r, rr = float(ds.reference.values[i, c]), float(ds.reference_richardson.values[i, c])
+            e = e_r = math.nan
+            if lib is not None:
+                e = float(ds.candidate_rel_error.values[lib, c])
+                if "candidate_rel_error_richardson" in ds:
+                    e_r = float(ds.candidate_rel_error_richardson.values[lib, c])
+            lines.append(f"{str(fam):8s} {str(ds.quantity.values[c]):18s} {r:12.5g} {rr:12.5g} "
+                         f"{_fmt(rr / r - 1.0, '+.2e'):>9s} {_fmt(e, '.2e'):>9s} {_fmt(e_r, '.2e'):>9s}")
     return "\n".join(lines)
 
 
@@ -200,5 +236,5 @@ def full_report(ds):
              f"({'quick' if int(ds.attrs.get('quick', 0)) else 'full'}, {int(ds.attrs.get('repeats', 1))} repeat(s), "
              f"{ds.attrs.get('cpu_count', '?')} CPU(s)); "
              f"total {float(ds.attrs.get('total_wall_time_s', math.nan)):.0f} s",
-             work_precision_table(ds), orders_table(ds), defaults_table(ds), skip_table(ds)]
-    return "\n\n".join(parts) + "\n"
+             work_precision_table(ds), reference_table(ds), orders_table(ds), defaults_table(ds), skip_table(ds)]
+    return "\n\n".join(p for p in parts if p) + "\n"

@@ -1,17 +1,56 @@
-"""Driving the kernel: settings, output buffers, restarts and failure handling."""
+"""Driving the kernel: settings, output buffers, restarts, run control and failure handling.
 
+Run control.  :func:`run` calls the kernel in slices of about
+``SLICE_SECONDS`` of work (the kernel returns ``STATUS_SLICE``); between
+slices Python regains control, so Ctrl-C (KeyboardInterrupt) stops a run
+within a fraction of a second, the wall-clock limit
+(``SolverSettings.wall_time_limit``) is checked, and a progress callback is
+called.  Slicing changes no number: the kernel keeps its whole state in the
+arrays it is given.  Before a run, :func:`check_budget` refuses one that
+cannot finish within the limits (memory, ``max_steps``, the wall-clock
+limit), estimated from its size and its initial stable step.
+"""
+
+import os
 import time
 from dataclasses import asdict, dataclass, field, replace
 
 import numba
 import numpy as np
 
-from ..input_checks import check_int, check_positive, check_range
+from ..input_checks import check_bool, check_int, check_range
 from . import kernel as K
 
 
 class SolverError(RuntimeError):
     """A numerical failure: the run stopped and no result was produced."""
+
+
+MAX_STEPS_LIMIT = 2**53
+"""Largest accepted ``max_steps`` (the kernel counts steps in a float)."""
+WALL_TIME_LIMIT_MAX = 30 * 86400.0
+"""Largest accepted ``wall_time_limit`` [s] (30 days)."""
+SLICE_SECONDS = 0.1
+"""Target wall time of one kernel call [s]: Python regains control this often."""
+FIRST_SLICE_ELEMENT_STEPS = 200_000
+"""Element-steps of the first slice, before the step rate of the run is measured."""
+NS_PER_ELEMENT_STEP = 5.0
+"""A lower bound on the cost of one element-step [ns] for the pre-run estimate.
+
+Measured on one core of the development machine: 15-25 ns for the slug and
+the charges (see the test that checks it); the estimate takes less so that it
+refuses only runs that cannot finish in time even on a faster machine."""
+MEMORY_LIMIT_BYTES = 4 * 2**30
+"""Most memory a run may need (4 GiB; less on a machine with less than twice that)."""
+
+
+def memory_limit_bytes():
+    """The memory limit of one run: ``MEMORY_LIMIT_BYTES`` or half the machine's RAM, whichever is smaller."""
+    try:
+        ram = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return MEMORY_LIMIT_BYTES
+    return min(MEMORY_LIMIT_BYTES, ram // 2) if ram > 0 else MEMORY_LIMIT_BYTES
 
 
 @dataclass(frozen=True)
@@ -34,6 +73,9 @@ class SolverSettings:
         (planar scenes): they have no stress to compute (the Bagnold stress of
         an expanding element in uniaxial strain is zero, Eq. 3.15, and it is
         below ρ̄_crit); off only to measure the saving
+    wall_time_limit : longest time loop [s] (wall clock, checked between
+        slices of the run; :class:`SolverError` beyond it); a run estimated to
+        need longer is refused before it starts
     """
 
     cfl: float = 0.5
@@ -44,14 +86,19 @@ class SolverSettings:
     merge_dt: float = 0.0
     implicit_bagnold: bool = True
     skip_free_flight: bool = True
+    wall_time_limit: float = 3600.0
 
     def validate(self):
+        """Check every field by type and range (ValueError naming it); returns self."""
         check_range("cfl", self.cfl, 0.0, 1.0)
         check_range("dt_growth", self.dt_growth, 1.0, 10.0)
         check_range("volume_limit", self.volume_limit, 0.0, 1.0)
-        check_positive("dt_min", self.dt_min)
-        check_int("max_steps", self.max_steps, 1)
+        check_range("dt_min", self.dt_min, 0.0, 1.0)
+        check_int("max_steps", self.max_steps, 1, MAX_STEPS_LIMIT)
         check_range("merge_dt", self.merge_dt, 0.0, 1.0, low_open=False)
+        check_bool("implicit_bagnold", self.implicit_bagnold)
+        check_bool("skip_free_flight", self.skip_free_flight)
+        check_range("wall_time_limit", self.wall_time_limit, 0.0, WALL_TIME_LIMIT_MAX)
         return self
 
     def as_dict(self):
@@ -137,6 +184,12 @@ class Problem:
     rest_energy, rest_momentum : the slug's stop tolerances (kinetic + stored
         energy; momentum toward the wall)
     max_bins : output buffer limit
+    t_estimate : the scene's estimate of the time the run ends [s] (default:
+        ``t_end`` for ``STOP_TIME``, else none); a low one, so that the
+        pre-run check (:func:`check_budget`) refuses only runs that cannot
+        finish; also the progress fraction's denominator
+    slice_steps : steps per kernel call (None: about ``SLICE_SECONDS`` of
+        work, from the measured step rate; 0: one call, no slicing)
     scene : what the scene's assembly needs besides the mesh (inputs, initial state)
     """
 
@@ -153,7 +206,15 @@ class Problem:
     rest_energy: float = 0.0
     rest_momentum: float = 0.0
     max_bins: int = 2_000_000
+    t_estimate: float = None
+    slice_steps: int = None
     scene: dict = field(default_factory=dict)
+
+    def expected_end(self):
+        """The time the run is expected to end [s] (``t_estimate``; ``t_end`` for ``STOP_TIME``), or None."""
+        if self.t_estimate is not None:
+            return min(self.t_estimate, self.t_end)
+        return self.t_end if self.stop_mode == K.STOP_TIME else None
 
     def settings_vector(self):
         """The kernel's settings vector (``S_*``)."""
@@ -170,6 +231,7 @@ class Problem:
             (K.S_T_RESOLVE, self.t_resolve), (K.S_REST_ENERGY, self.rest_energy),
             (K.S_SKIP_FREE_FLIGHT, 1.0 if settings.skip_free_flight else 0.0),
             (K.S_REST_MOMENTUM, self.rest_momentum), (K.S_WALL_NODE, self.wall_node),
+            (K.S_SLICE_STEPS, 0 if self.slice_steps is None else self.slice_steps),
         ):
             vec[index] = value
         return vec
@@ -184,6 +246,13 @@ compile_notice = None
 The CLI sets it so that a user knows why the first run is slow; the library
 itself prints nothing.
 """
+
+
+run_notice = None
+"""Called as ``run_notice(t, steps, seconds)`` once per run, after its first slice that ends more than
+``RUN_NOTICE_SECONDS`` into the time loop (None: silent).  The CLI sets it to say that a run is under
+way and how to stop it; the library itself prints nothing."""
+RUN_NOTICE_SECONDS = 1.0
 
 
 def kernel_is_cached(kernel):
@@ -235,16 +304,90 @@ def _check_status(problem, status, clock):
         )
 
 
-def run(problem):
+def recorder_bytes(n_elements, n_bins, n_gauges=0, n_snapshots=0):
+    """Memory of a :class:`Recorder`'s buffers [bytes]: bins per gauge, wall and fronts, and snapshots."""
+    bins = 8 * n_bins * (1 + 3 * n_gauges + K.N_FRONTS)
+    return int(bins + 8 * 3 * n_snapshots * n_elements + 8 * K.N_GAUGE_STATE * n_gauges)
+
+
+def check_memory(estimate, inputs):
+    """ValueError naming ``inputs`` when ``estimate`` [bytes] exceeds :func:`memory_limit_bytes`."""
+    limit = memory_limit_bytes()
+    if estimate > limit:
+        raise ValueError(f"{inputs}: the run would need an estimated {estimate / 2**30:.3g} GiB of memory, more "
+                         f"than the limit of {limit / 2**30:.3g} GiB; nothing was allocated")
+
+
+def check_budget(problem, inputs="the run"):
+    """Refuse, with a ValueError naming ``inputs``, a problem that cannot finish within the limits.
+
+    Memory: the recorder's buffers (the mesh exists already; a scene checks
+    it before building it with :func:`sandsim.solver.mesh.mesh_bytes`).
+    Steps: the expected end time (:meth:`Problem.expected_end`, a low
+    estimate) over CFL × the initial stable step
+    (:func:`sandsim.solver.mesh.initial_stable_step`, capped by ``dt_max``)
+    against ``max_steps``, and those steps × the elements ×
+    ``NS_PER_ELEMENT_STEP`` against ``wall_time_limit``.  Returns
+    (estimated steps, estimated seconds); both 0 without an expected end.
+    """
+    from .mesh import initial_stable_step
+
+    settings, recorder, mesh = problem.settings, problem.recorder, problem.mesh
+    n_el = mesh.n_elements
+    check_memory(recorder_bytes(n_el, recorder.n_bins, recorder.gauge_r.shape[0], recorder.n_snap), inputs)
+    t_end = problem.expected_end()
+    if not t_end:
+        return 0.0, 0.0
+    dt = settings.cfl * initial_stable_step(mesh)
+    dt_max = problem.dt_max if problem.dt_max is not None else recorder.t_bin
+    dt = min(dt, dt_max)
+    steps = t_end / dt
+    seconds = steps * n_el * NS_PER_ELEMENT_STEP * 1e-9
+    how = (f"an estimated {steps:.3g} steps (to t={t_end:.3g} s at CFL {settings.cfl:g} × the initial stable "
+           f"step, {dt:.3g} s)")
+    if steps > settings.max_steps:
+        raise ValueError(f"{inputs}: the run would need {how}, more than max_steps={settings.max_steps}; "
+                         f"nothing was run")
+    if seconds > settings.wall_time_limit:
+        raise ValueError(f"{inputs}: the run would need {how} of {n_el} elements, at least {seconds:.3g} s at "
+                         f"{NS_PER_ELEMENT_STEP:g} ns per element-step, more than wall_time_limit="
+                         f"{settings.wall_time_limit:g} s; nothing was run")
+    return steps, seconds
+
+
+def _next_slice(problem, steps_done, seconds, n_el):
+    """Steps of the next kernel call: about ``SLICE_SECONDS`` at the rate measured so far."""
+    if problem.slice_steps is not None:
+        return problem.slice_steps
+    if steps_done <= 0 or seconds <= 0.0:
+        return max(16, FIRST_SLICE_ELEMENT_STEPS // max(n_el, 1))
+    return int(min(max(steps_done / seconds * SLICE_SECONDS, 16), 1e9))
+
+
+def _progress_fraction(problem, t, done):
+    if done:
+        return 1.0
+    t_expected = problem.expected_end()
+    return min(t / t_expected, 0.99) if t_expected else 0.0
+
+
+def run(problem, progress=None):
     """Integrate a configured :class:`Problem` until its stop criterion; return run statistics.
 
-    Raises SolverError on NaN, an inverted element, a collapsed step, negative
-    gas energy or when the time limit passes before the stop criterion (except
-    for ``STOP_TIME``).  ``problem.mesh`` and ``problem.recorder`` hold the
-    final state and the records; the statistics are a dict (status, time,
-    n_steps, wall_time_s: the time loop only, compile_time_s, energy: the
-    ledger, n_elements_final, n_merges).
+    Raises ValueError before anything runs when the problem cannot finish
+    within the limits (:func:`check_budget`).  Raises SolverError on NaN, an
+    inverted element, a collapsed step, negative gas energy, when the time
+    limit passes before the stop criterion (except for ``STOP_TIME``) or when
+    the time loop exceeds ``settings.wall_time_limit``.  The kernel runs in
+    slices (module docstring): Ctrl-C raises KeyboardInterrupt within about
+    ``SLICE_SECONDS``, and ``progress``, if given, is called after each slice
+    as ``progress(fraction, t, steps)`` (fraction: an estimate in [0, 1], 1 at
+    the end).  ``problem.mesh`` and ``problem.recorder`` hold the final state
+    and the records; the statistics are a dict (status, time, n_steps,
+    wall_time_s: the time loop only, compile_time_s, energy: the ledger,
+    n_elements_final, n_merges).
     """
+    check_budget(problem)
     mesh, recorder = problem.mesh, problem.recorder
     n_el = mesh.n_elements
     recorder.allocate(n_el)
@@ -259,17 +402,40 @@ def run(problem):
                 settings, clock, ledger)
 
     compile_time = compile_kernel(kernel_arguments())
-    wall_time = 0.0
+    wall_limit = problem.settings.wall_time_limit
+    loop_start = time.perf_counter()
+    notice = run_notice
+    settings[K.S_SLICE_STEPS] = _next_slice(problem, 0, 0.0, n_el)
     while True:
         start = time.perf_counter()
+        steps_before = clock[K.C_STEPS]
         status = K.advance(*kernel_arguments())
-        wall_time += time.perf_counter() - start
-        if status != K.STATUS_BUFFER_FULL:
+        elapsed = time.perf_counter() - start
+        if status == K.STATUS_SLICE:
+            settings[K.S_SLICE_STEPS] = _next_slice(problem, clock[K.C_STEPS] - steps_before, elapsed, n_el)
+        elif status == K.STATUS_BUFFER_FULL:
+            if recorder.n_bins >= problem.max_bins:
+                raise SolverError(f"output buffer limit of {problem.max_bins} bins reached at "
+                                  f"t={clock[K.C_TIME]:.6g} s")
+            recorder.grow()
+        else:
             break
-        if recorder.n_bins >= problem.max_bins:
-            raise SolverError(f"output buffer limit of {problem.max_bins} bins reached at t={clock[K.C_TIME]:.6g} s")
-        recorder.grow()
+        wall_time = time.perf_counter() - loop_start
+        if wall_time > wall_limit:
+            raise SolverError(
+                f"wall-clock limit wall_time_limit={wall_limit:g} s exceeded at t={clock[K.C_TIME]:.6g} s after "
+                f"{int(clock[K.C_STEPS])} steps ({wall_time:.3g} s); no result was written"
+            )
+        if progress is not None:
+            progress(_progress_fraction(problem, clock[K.C_TIME], False), float(clock[K.C_TIME]),
+                     int(clock[K.C_STEPS]))
+        if notice is not None and wall_time > RUN_NOTICE_SECONDS:
+            notice(float(clock[K.C_TIME]), int(clock[K.C_STEPS]), wall_time)
+            notice = None
+    wall_time = time.perf_counter() - loop_start
     _check_status(problem, status, clock)
+    if progress is not None:
+        progress(1.0, float(clock[K.C_TIME]), int(clock[K.C_STEPS]))
     n_el_final = int(clock[K.C_N_ELEMENTS])
     if n_el_final < n_el:
         mesh.trim(n_el_final)  # merging removed elements and nodes

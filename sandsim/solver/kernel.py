@@ -112,6 +112,7 @@ STATUS_DONE = 0  # the scene's stop criterion was met (success)
 STATUS_TIME_LIMIT = 1  # t reached t_end
 STATUS_BUFFER_FULL = 2  # output bins exhausted: extend and call again
 STATUS_RUNNING = 3  # within the kernel only: no reason to stop yet
+STATUS_SLICE = 4  # S_SLICE_STEPS steps done in this call: call again to go on (the caller's chance to react)
 STATUS_NAN = -1
 STATUS_INVERTED = -2
 STATUS_DT_COLLAPSE = -3
@@ -176,7 +177,8 @@ S_REST_ENERGY = 17  # slug: stop once kinetic + stored energy falls below this [
 S_SKIP_FREE_FLIGHT = 18  # 1: loose, non-compressing, unstressed planar elements skip the constitutive update
 S_REST_MOMENTUM = 19  # slug: momentum toward the wall [kg m-1 s-1 per unit area] below which it counts as none
 S_WALL_NODE = 20  # the node that meets the rigid wall at S_WALL_X (-1: no wall)
-N_SETTINGS = 21
+S_SLICE_STEPS = 21  # return STATUS_SLICE after this many steps in one call (0: no slicing)
+N_SETTINGS = 22
 
 STOP_SLUG = 0
 STOP_TRAILING_EDGE = 1
@@ -1432,7 +1434,13 @@ def nan_guard(nodes, steps, n_nodes):
 
 @njit(cache=True, _nrt=False)
 def advance(materials, nodes, elements, bodies, gauges, records, work, settings, clock, ledger):
-    """Advance the solution until a stop criterion, the time limit or a full buffer.
+    """Advance the solution until a stop criterion, the time limit, a full buffer or the end of a slice.
+
+    A call returns ``STATUS_SLICE`` after ``S_SLICE_STEPS`` steps (when that
+    setting is > 0) with the whole state in the arguments (the loop's
+    scalars in ``clock``), so the next call goes on exactly where it
+    stopped: slicing changes no number, it only gives the caller control
+    back (for an interrupt, a wall-clock limit, progress).
 
     One step is the sequence of stages in the module docstring; every stage
     is inlined here (``inline="always"``).  The loop is compiled without
@@ -1456,12 +1464,16 @@ def advance(materials, nodes, elements, bodies, gauges, records, work, settings,
     steps = clock[C_STEPS]
     n_el = int(clock[C_N_ELEMENTS])
     n_merges = clock[C_N_MERGES]
+    slice_end = steps + settings[S_SLICE_STEPS] if settings[S_SLICE_STEPS] > 0.0 else math.inf
     _refresh_inverse_masses(nodes, n_el + n_bodies)
     status = STATUS_RUNNING
     while status == STATUS_RUNNING:
         n_nodes = n_el + n_bodies
         status = _limits_reached(settings, t, steps)
         if status != STATUS_RUNNING:
+            break
+        if steps >= slice_end:
+            status = STATUS_SLICE
             break
         compute_forces(nodes, elements, n_el, spherical, implicit)
         status, dt = step_size(materials, nodes, elements, bodies, work, settings, t, dt_prev, n_el, n_bins)

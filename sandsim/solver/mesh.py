@@ -233,3 +233,14 @@ def initial_stable_step(mesh):
             c2[sl] = body.material.kappa / max(body.density, 1e-30)
     speed = np.sqrt(c2) + np.abs(np.diff(mesh.nodes.v)[left]) + 1e-300
     return float(np.min(thickness / speed))
+
+
+MESH_BYTES_PER_ELEMENT = 8 * 64
+"""Memory per element of a mesh [bytes], with a margin: building one peaks at about 47 8-byte words
+per element (18 element and 6 node arrays plus the per-body parts :func:`build_mesh` joins), a run
+holds about 36 (the mesh and the kernel's scratch arrays)."""
+
+
+def mesh_bytes(n_elements, n_bodies=1):
+    """Estimated peak memory of building and running a mesh of ``n_elements`` elements [bytes]."""
+    return int(MESH_BYTES_PER_ELEMENT * (n_elements + n_bodies))

@@ -45,7 +45,16 @@ import numpy as np
 import xarray as xr
 
 from .._version import __version__
-from ..input_checks import check_choice, check_int, check_number, check_positive, check_range
+from ..input_checks import (
+    check_choice,
+    check_instance,
+    check_int,
+    check_number,
+    check_numbers,
+    check_positive,
+    check_range,
+    check_viscosity,
+)
 from ..io import provenance_attrs
 from ..materials.granular import grain_temperature_ratio, relative_density
 from ..materials.presets import (
@@ -57,8 +66,18 @@ from ..materials.presets import (
     SandParameters,
 )
 from ..solver import kernel as K
-from ..solver.integrate import Problem, Recorder, SolverSettings, dissipated_energy, run, stored_energy
-from ..solver.mesh import ArtificialViscosity, Body, build_mesh, initial_stable_step
+from ..solver.integrate import (
+    Problem,
+    Recorder,
+    SolverSettings,
+    check_budget,
+    check_memory,
+    dissipated_energy,
+    recorder_bytes,
+    run,
+    stored_energy,
+)
+from ..solver.mesh import ArtificialViscosity, Body, build_mesh, initial_stable_step, mesh_bytes
 
 SHELLS = ("bare", "dry", "wet")
 DEFAULT_STANDOFFS = (0.1, 0.2, 0.3, 0.5, 0.7, 0.9)
@@ -144,12 +163,29 @@ def _sand_for(shell, rho_init, e, overrides):
     return base.replace(**changes)
 
 
+MAX_GAUGES = 10_000
+T_BIN_MAX_FRACTION = 1.0 / 20.0
+"""Largest output interval as a fraction of the earliest possible arrival at the nearest gauge
+(:func:`front_speed_bound`): coarser bins average the pulse away (a 1 s bin gives a
+wet p_peak of kPa instead of 139 MPa)."""
+MAX_CHARGE_MASS = 1000.0
+"""Largest charge mass [kg] accepted."""
+
+
+def front_speed_bound(tnt, air=None):
+    """An upper bound on the speed of the fastest front [m s-1]: the products' escape speed 2 c0/(γ - 1)
+    (c0² = γ(γ-1)E, the initial sound speed); in air, the strong shock ahead of that piston, (γ_a + 1)/2
+    times it.  Used for the earliest possible arrival at a gauge."""
+    c0 = math.sqrt(tnt.gamma * (tnt.gamma - 1.0) * tnt.specific_energy)
+    u_escape = 2.0 * c0 / (tnt.gamma - 1.0)
+    return u_escape * (0.5 * (air.gamma + 1.0) if air is not None else 1.0)
+
+
 def _checked_standoffs(standoffs):
-    standoffs = np.atleast_1d(np.asarray(standoffs, dtype=float))
-    if standoffs.ndim != 1 or standoffs.size == 0:
-        raise ValueError(f"standoffs={standoffs!r} must be a non-empty list of positive numbers")
-    for s in standoffs:
-        check_positive("standoff", float(s))
+    """The stand-offs: a non-empty sequence (or one number) of positive, finite, distinct reals; sorted."""
+    standoffs = np.asarray(check_numbers("standoffs", standoffs, 0.0, math.inf, low_open=True, high_open=True))
+    if standoffs.size > MAX_GAUGES:
+        raise ValueError(f"standoffs: {standoffs.size} gauges, more than the {MAX_GAUGES} accepted")
     if np.any(np.diff(np.sort(standoffs)) == 0.0):
         raise ValueError(f"standoffs={standoffs.tolist()!r} must be distinct")
     return np.sort(standoffs)
@@ -215,7 +251,7 @@ def _checked_scene_inputs(shell, standoffs, charge_mass, tnt, gamma, shell_thick
     t_bin, t_end, stop, n_snapshots = output
     check_choice("shell", shell, SHELLS)
     standoffs = _checked_standoffs(standoffs)
-    check_positive("charge_mass", charge_mass)
+    check_range("charge_mass", charge_mass, 0.0, MAX_CHARGE_MASS)
     if not isinstance(tnt, GasParameters):
         raise ValueError(f"tnt={tnt!r} must be GasParameters")
     if gamma is not None:
@@ -229,7 +265,52 @@ def _checked_scene_inputs(shell, standoffs, charge_mass, tnt, gamma, shell_thick
     return standoffs, tnt, n_elements_gas, n_elements_sand
 
 
-def _air_count_and_settings(shell, standoffs, charge_mass, tnt_density, shell_thickness, counts, settings, cfl):
+def _checked_timing(shell, tnt, air, standoffs, shell_thickness, t_bin, t_end, stop):
+    """``t_bin`` against the earliest arrival at the nearest gauge; with ``stop="scene"`` the farthest gauge
+    must be reachable before ``t_end``.  Returns the earliest possible arrival at the farthest gauge [s]."""
+    speed = front_speed_bound(tnt, air if shell == "bare" else None)
+    t_first = (shell_thickness + standoffs[0]) / speed
+    if t_bin > T_BIN_MAX_FRACTION * t_first:
+        raise ValueError(f"t_bin={t_bin!r} s must be at most 1/{1 / T_BIN_MAX_FRACTION:g} of the earliest arrival "
+                         f"at the nearest gauge (stand-off {standoffs[0]:g} m: {t_first:.3g} s at "
+                         f"{speed:.4g} m s-1), i.e. in (0, {T_BIN_MAX_FRACTION * t_first:.3g}] s")
+    t_last = (shell_thickness + standoffs[-1]) / speed
+    if stop == "scene" and t_last >= t_end:
+        raise ValueError(f"standoffs: the farthest gauge ({standoffs[-1]:g} m) cannot be reached before "
+                         f"t_end={t_end:g} s (the fastest front, {speed:.4g} m s-1, needs {t_last:.3g} s); "
+                         f"raise t_end or bring the gauges closer")
+    return t_last
+
+
+def _checked_viscosities_and_air(gas_viscosity, sand_viscosity, air):
+    check_viscosity("gas_viscosity", gas_viscosity)
+    check_viscosity("sand_viscosity", sand_viscosity)
+    check_instance("air", air, GasParameters, "GasParameters")
+
+
+def _checked_size(shell, standoffs, counts, output, radii):
+    """The mesh, bins and snapshots must fit in memory (ValueError naming what sets the size)."""
+    n_elements_gas, n_elements_sand, n_elements_air = counts
+    t_bin, n_snapshots = output
+    n_el = n_elements_gas + (n_elements_air if shell == "bare" else n_elements_sand)
+    n_bins = int(math.ceil(5e-3 / t_bin))
+    estimate = mesh_bytes(n_el, 2) + recorder_bytes(n_el, n_bins, standoffs.size, 4 * n_snapshots)
+    if shell == "bare":
+        what = (f"standoffs={_short(standoffs)} m (the farthest needs {n_elements_air} air elements to "
+                f"r={radii[2]:.4g} m), n_elements_gas={n_elements_gas}")
+    else:
+        what = f"n_elements_gas={n_elements_gas}, n_elements_sand={n_elements_sand}, {standoffs.size} standoffs"
+    check_memory(estimate, f"{what}, n_snapshots={n_snapshots}, t_bin={t_bin:g} s ({n_bins} bins)")
+
+
+def _short(values, most=6):
+    """A list for a message, at most ``most`` entries."""
+    shown = ", ".join(f"{v:g}" for v in values[:most])
+    return f"[{shown}{', ...' if len(values) > most else ''}]"
+
+
+def _air_count_and_settings(shell, standoffs, charge_mass, tnt_density, shell_thickness, counts, settings, cfl,
+                            wall_time_limit=None):
     """The air element count (bare; 0 otherwise) and the solver settings, checked.
 
     Without ``settings`` the merge floor is ``DEFAULT_MESH[shell].merge_dt``
@@ -245,9 +326,13 @@ def _air_count_and_settings(shell, standoffs, charge_mass, tnt_density, shell_th
     else:
         refinement = max(n_elements_gas / default.n_elements_gas, n_elements_sand / default.n_elements_sand)
         n_elements_air = 0
-    settings = settings or SolverSettings(merge_dt=default.merge_dt / refinement)
+    if settings is None:
+        settings = SolverSettings(merge_dt=default.merge_dt / refinement)
+    check_instance("settings", settings, SolverSettings, "a SolverSettings (or None)")
     if cfl is not None:
         settings = settings.replace(cfl=cfl)
+    if wall_time_limit is not None:
+        settings = settings.replace(wall_time_limit=wall_time_limit)
     settings.validate()
     return n_elements_air, settings
 
@@ -282,6 +367,7 @@ def build_charge(
     t_end=20e-3,
     n_snapshots=40,
     stop="scene",
+    wall_time_limit=None,
     **sand_overrides,
 ):
     """Set up a §5 charge scene: a configured :class:`~sandsim.solver.integrate.Problem`, nothing run yet.
@@ -309,9 +395,17 @@ def build_charge(
         sand's trailing edge pass (shells) or the end of the negative phase
         (bare); ``"time"`` runs to ``t_end`` regardless, for studies that
         compare runs at one instant
+    wall_time_limit : the run's wall-clock limit [s] (overrides
+        ``settings.wall_time_limit``, default 3600 s)
     sand_overrides : any other :class:`SandParameters` field (kappa, diameter, ...)
 
-    Every input is checked before anything is built (ValueError naming it).
+    Every input is checked before anything is built (ValueError naming it,
+    its value and the valid range): ``t_bin`` must be at most 1/20 of the
+    earliest possible arrival at the nearest gauge (:func:`front_speed_bound`);
+    so is the run's size: one that would need more memory, more than
+    ``max_steps`` steps or longer than the wall-clock limit (estimated from
+    the earliest arrival at the farthest gauge and the initial stable step,
+    :func:`~sandsim.solver.integrate.check_budget`) is refused.
     """
     standoffs, tnt, n_elements_gas, n_elements_sand = _checked_scene_inputs(
         shell, standoffs, charge_mass, tnt, gamma, shell_thickness, (n_elements_gas, n_elements_sand, n_elements_air),
@@ -319,10 +413,13 @@ def build_charge(
     r_charge = charge_radius(charge_mass, tnt.density)
     gauge_r = r_charge + shell_thickness + standoffs
     n_elements_air, settings = _air_count_and_settings(shell, standoffs, charge_mass, tnt.density, shell_thickness,
-                                                       (n_elements_gas, n_elements_sand, n_elements_air), settings, cfl)
+                                                       (n_elements_gas, n_elements_sand, n_elements_air), settings, cfl,
+                                                       wall_time_limit)
+    _checked_viscosities_and_air(gas_viscosity, sand_viscosity, air)
     tnt, sand = _checked_materials(shell, tnt, air, rho_init, e, sand_overrides)
-
     radii = (r_charge, r_charge + shell_thickness, air_outer_radius(gauge_r[-1]))
+    _checked_size(shell, standoffs, (n_elements_gas, n_elements_sand, n_elements_air), (t_bin, n_snapshots), radii)
+    t_arrival_last = _checked_timing(shell, tnt, air, standoffs, shell_thickness, t_bin, t_end, stop)
     mesh = build_mesh(_charge_bodies(shell, tnt, sand, air, radii, (n_elements_gas, n_elements_sand, n_elements_air),
                                      (gas_viscosity, sand_viscosity)), spherical=True)
     recorder = _charge_recorder(shell, gauge_r, air, t_bin, n_snapshots)
@@ -340,8 +437,11 @@ def build_charge(
         r0_out=0.5 * (orig_nodes[:-1] + orig_nodes[1:]), energy0=_total_energy(mesh),
         vol_gas0=float(np.sum(mesh.elements.vol[mesh.body_elements(0)])),
     )
-    return Problem(mesh, settings, recorder, stop_mode, t_end=t_end, dt_first=0.5 * initial_stable_step(mesh),
-                   dt_max=t_bin, scene=scene)
+    problem = Problem(mesh, settings, recorder, stop_mode, t_end=t_end, dt_first=0.5 * initial_stable_step(mesh),
+                      dt_max=t_bin, scene=scene, t_estimate=None if stop == "time" else t_arrival_last)
+    check_budget(problem, f"standoffs={_short(standoffs)} m (shell={shell}, {mesh.n_elements} elements, "
+                          f"t_end={t_end:g} s)")
+    return problem
 
 
 def _final_fronts(problem, n_used):

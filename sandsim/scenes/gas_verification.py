@@ -7,11 +7,11 @@ charge scenes' artificial viscosity) so that the exact solutions in
 
 import numpy as np
 
-from ..input_checks import check_int, check_positive
+from ..input_checks import check_instance, check_int, check_positive, check_range, check_viscosity
 from ..materials.ideal_gas import gas_pressure, gas_specific_energy
 from ..materials.presets import GasParameters
 from ..solver import kernel as K
-from ..solver.integrate import Problem, Recorder, SolverSettings, run
+from ..solver.integrate import Problem, Recorder, SolverSettings, check_budget, run
 from ..solver.mesh import Body, build_mesh
 from .charge import CHARGE_GAS_VISCOSITY
 
@@ -23,20 +23,43 @@ def _element_centres_and_density(mesh):
     return centres, mesh.elements.mass / mesh.elements.vol, mesh.elements.p_gas
 
 
-def _to_time(mesh, t_end, dt_first, settings):
-    """The configured run of ``mesh`` to the fixed time ``t_end`` (50 output intervals, no gauges)."""
+MAX_ELEMENTS = 1_000_000
+MAX_T_END = 100.0
+"""Longest end time accepted [s] (the exact solutions are scored at t of order 1)."""
+
+
+def _checked_inputs(n_elements, t_end, gamma, viscosity, settings):
+    """The common inputs of Sod and Noh, checked by type and range; returns the settings (default if None)."""
+    check_int("n_elements", n_elements, 4, MAX_ELEMENTS)
+    check_range("t_end", t_end, 0.0, MAX_T_END)
+    check_range("gamma", gamma, 1.0, 5.0)
+    check_viscosity("viscosity", viscosity)
+    if settings is None:
+        settings = SolverSettings()
+    check_instance("settings", settings, SolverSettings, "a SolverSettings (or None)")
+    return settings.validate()
+
+
+def _to_time(mesh, t_end, dt_first, settings, inputs="the run"):
+    """The configured run of ``mesh`` to the fixed time ``t_end`` (50 output intervals, no gauges), checked."""
     recorder = Recorder(t_bin=t_end / 50.0, n_bins=64, gauge_r=np.zeros(0), gauge_body=np.zeros(0, dtype=np.int64))
-    return Problem(mesh, settings, recorder, K.STOP_TIME, t_end=t_end, dt_first=dt_first, dt_max=t_end / 50.0)
+    problem = Problem(mesh, settings, recorder, K.STOP_TIME, t_end=t_end, dt_first=dt_first, dt_max=t_end / 50.0)
+    check_budget(problem, inputs)
+    return problem
 
 
 def run_sod(n_elements=200, t_end=0.2, gamma=1.4, viscosity=CHARGE_GAS_VISCOSITY, settings=None):
     """Sod (1978) tube on [0, 1], diaphragm at 0.5, walls at both ends (planar).
 
-    Each half has n_elements/2 equal elements, so the right-hand elements are
-    8× lighter (Lagrangian).  Returns (x_centres, density, pressure, stats).
+    Each half has n_elements/2 equal elements (n_elements even, in [4, 1e6]),
+    so the right-hand elements are 8× lighter (Lagrangian); t_end in (0, 100],
+    gamma in (1, 5], viscosity an :class:`ArtificialViscosity`, settings a
+    :class:`SolverSettings` (all checked, ValueError naming the input).
+    Returns (x_centres, density, pressure, stats).
     """
-    check_int("n_elements", n_elements, 4)
-    check_positive("t_end", t_end)
+    settings = _checked_inputs(n_elements, t_end, gamma, viscosity, settings)
+    if n_elements % 2:
+        raise ValueError(f"n_elements={n_elements!r} must be even (two equal halves)")
     half = n_elements // 2
     left = GasParameters(density=1.0, specific_energy=gas_specific_energy(1.0, 1.0, gamma), gamma=gamma)
     right = GasParameters(density=0.125, specific_energy=gas_specific_energy(0.1, 0.125, gamma), gamma=gamma)
@@ -47,18 +70,21 @@ def run_sod(n_elements=200, t_end=0.2, gamma=1.4, viscosity=CHARGE_GAS_VISCOSITY
              specific_energy=right.specific_energy, fixed_last_node=True),
     ]
     mesh = build_mesh(bodies, spherical=False)
-    stats = run(_to_time(mesh, t_end, 1e-3 / n_elements, settings or SolverSettings()))
+    stats = run(_to_time(mesh, t_end, 1e-3 / n_elements, settings, f"n_elements={n_elements}, t_end={t_end:g}"))
     return (*_element_centres_and_density(mesh), stats)
 
 
 def run_noh(n_elements=200, t_end=0.6, gamma=5.0 / 3.0, radius=1.0, viscosity=CHARGE_GAS_VISCOSITY, settings=None):
     """Spherical Noh (1987) implosion: cold gas (ρ = 1, p = 0) moving inward at 1.
 
-    The outer surface is free (the exterior pressure is zero).  Returns
-    (r_centres, density, pressure, stats).
+    The outer surface is free (the exterior pressure is zero).  n_elements in
+    [4, 1e6], t_end in (0, 100], gamma in (1, 5], radius in (0, 1e3],
+    viscosity an :class:`ArtificialViscosity`, settings a
+    :class:`SolverSettings` (all checked, ValueError naming the input).
+    Returns (r_centres, density, pressure, stats).
     """
-    check_int("n_elements", n_elements, 4)
-    check_positive("t_end", t_end)
+    settings = _checked_inputs(n_elements, t_end, gamma, viscosity, settings)
+    check_range("radius", radius, 0.0, 1e3)
     gas = GasParameters(density=1.0, specific_energy=0.0, gamma=gamma)
     nodes = np.linspace(0.0, radius, n_elements + 1)
     velocity = np.full(nodes.size, -1.0)
@@ -66,7 +92,8 @@ def run_noh(n_elements=200, t_end=0.6, gamma=5.0 / 3.0, radius=1.0, viscosity=CH
     bodies = [Body("gas", gas, nodes, velocity, viscosity=viscosity, density=1.0, specific_energy=0.0,
                    fixed_first_node=True)]
     mesh = build_mesh(bodies, spherical=True)
-    stats = run(_to_time(mesh, t_end, 0.01 * radius / n_elements, settings or SolverSettings()))
+    stats = run(_to_time(mesh, t_end, 0.01 * radius / n_elements, settings,
+                         f"n_elements={n_elements}, t_end={t_end:g}, radius={radius:g}"))
     return (*_element_centres_and_density(mesh), stats)
 
 

@@ -38,7 +38,8 @@ import numpy as np
 import xarray as xr
 
 from .._version import __version__
-from ..input_checks import check_choice, check_int, check_number, check_positive, check_range
+from ..input_checks import check_bool, check_choice, check_instance, check_int, check_number, check_positive
+from ..input_checks import check_viscosity as _check_viscosity
 from ..io import provenance_attrs
 from ..materials.granular import (
     bagnold_g,
@@ -51,8 +52,19 @@ from ..materials.granular import (
 from ..materials.presets import SAND_SECTION4, SandParameters
 from ..reference import appendix_c
 from ..solver import kernel as K
-from ..solver.integrate import Problem, Recorder, SolverSettings, dissipated_energy, no_gauges, run, stored_energy
-from ..solver.mesh import NO_VISCOSITY, ArtificialViscosity, Body, build_mesh
+from ..solver.integrate import (
+    Problem,
+    Recorder,
+    SolverSettings,
+    check_budget,
+    check_memory,
+    dissipated_energy,
+    no_gauges,
+    recorder_bytes,
+    run,
+    stored_energy,
+)
+from ..solver.mesh import NO_VISCOSITY, Body, build_mesh, mesh_bytes
 from . import flags
 
 DEFAULT_MASS_PER_AREA = 8.0
@@ -73,6 +85,11 @@ REST_MOMENTUM_FRACTION = 1e-9
 """With no stored elastic energy left, momentum toward the target below this
 fraction of I_0 counts as none (round-off: a perfectly elastic loose slug can
 leave one element at rest on the target at exactly rho_crit)."""
+T_BIN_MAX_FRACTION = 1.0 / 20.0
+"""Largest output interval as a fraction of the pulse estimate (``pulse_estimate``): coarser bins
+average the pulse away (p_peak from a 1 s bin is a thousandth of the true one)."""
+N_SNAPSHOTS = 400
+"""Profile snapshots kept with ``record_profiles``."""
 FRONT_ELEMENTS = 2.0
 """Elements across the steady densification front (``steady_front_width``) that the default mesh
 provides, up to ``MAX_DEFAULT_N_ELEMENTS``.  With fewer than ~1 (e = 0.01 at 240 elements) each
@@ -98,6 +115,17 @@ def _pulse_scales(sand, mass_per_area, v0):
     c_elastic = math.sqrt(sand.kappa / (sand.rho_crit * sand.rho_solid + (1 - sand.rho_crit) * sand.pore_fluid_density))
     t_c4 = mass_per_area * appendix_c.densification_strain(sand.rho_init, sand.rho_crit) / (v0 * sand.smeared_density)
     return t_c4, 2.0 * length / c_elastic
+
+
+def pulse_estimate(sand, mass_per_area, v0):
+    """The pulse estimate [s]: the larger of Eq. C.4 and 0.35 × the elastic round trip 2L/c.
+
+    Loose sand: the pulse lasts ≈ Eq. C.4; dense sand: C.4 collapses and the
+    pulse is set by the elastic round trip (measured ≈ 0.75 × 2L/c).  It is
+    600 default output intervals, and a low estimate of the run's duration.
+    """
+    t_c4, t_elastic = _pulse_scales(sand, mass_per_area, v0)
+    return max(t_c4, 0.35 * t_elastic)
 
 
 def _impact_step(sand, density, dx, v0):
@@ -260,17 +288,42 @@ def stop_mode_for(stop, t_end):
     return None
 
 
-def validate_slug_inputs(sand, v0, mass_per_area, n_elements, settings, t_bin):
+def validate_slug_inputs(sand, v0, mass_per_area, n_elements, settings, t_bin, record_profiles=True):
+    """Range checks of the slug's inputs; returns the output interval (the default when ``t_bin`` is None).
+
+    ``t_bin`` must be positive and at most ``T_BIN_MAX_FRACTION`` of the pulse
+    estimate; the mesh, bins and snapshots must fit in memory.
+    """
     sand.validate()
     check_positive("v0", v0)
     check_positive("mass_per_area", mass_per_area)
     check_int("n_elements", n_elements, 2, 1_000_000)
     settings.validate()
-    if t_bin is not None:
+    check_bool("record_profiles", record_profiles)
+    t_pulse = pulse_estimate(sand, mass_per_area, v0)
+    if t_bin is None:
+        t_bin = t_pulse / SAMPLES_PER_PULSE
+    else:
         check_positive("t_bin", t_bin)
+        if t_bin > T_BIN_MAX_FRACTION * t_pulse:
+            raise ValueError(f"t_bin={t_bin!r} s must be at most 1/{1 / T_BIN_MAX_FRACTION:g} of the slug's pulse "
+                             f"estimate (Eq. C.4 or 0.35 × the elastic round trip: {t_pulse:.4g} s), i.e. in "
+                             f"(0, {T_BIN_MAX_FRACTION * t_pulse:.4g}] s")
+    n_bins, _ = _bins_and_snapshots(sand, mass_per_area, v0, t_bin, record_profiles)
+    check_memory(mesh_bytes(n_elements, 1) + recorder_bytes(n_elements, n_bins, 0,
+                                                           N_SNAPSHOTS if record_profiles else 0),
+                 f"n_elements={n_elements}, t_bin={t_bin:.4g} s, record_profiles={record_profiles}")
+    return t_bin
 
 
-def _validated_slug_inputs(rho_init, e, v0, sand, settings, cfl, sand_overrides):
+def _bins_and_snapshots(sand, mass_per_area, v0, t_bin, record_profiles):
+    """The initial number of output bins and the snapshot interval (in bins; 0: none)."""
+    t_est = max(_pulse_scales(sand, mass_per_area, v0))
+    snap_every = max(1, int(round(2.5 * t_est / t_bin / 200))) if record_profiles else 0
+    return int(3 * t_est / t_bin) + 16, snap_every
+
+
+def _validated_slug_inputs(rho_init, e, v0, sand, settings, cfl, sand_overrides, wall_time_limit=None):
     """The checked sand, impact speed and solver settings (ValueError naming the first bad input)."""
     if not isinstance(sand, SandParameters):
         raise ValueError(f"sand={sand!r} must be a SandParameters preset")
@@ -282,17 +335,25 @@ def _validated_slug_inputs(rho_init, e, v0, sand, settings, cfl, sand_overrides)
     e = check_number("e", e)
     v0 = check_number("v0", v0)
     sand = sand.replace(rho_init=rho_init, e=e, **sand_overrides)
-    settings = settings or SolverSettings(cfl=DEFAULT_CFL)
-    if cfl is not None:
-        settings = settings.replace(cfl=cfl)
+    settings = checked_settings(settings, SolverSettings(cfl=DEFAULT_CFL), cfl, wall_time_limit)
     return sand, v0, settings
 
 
-def check_viscosity(viscosity):
-    if not isinstance(viscosity, ArtificialViscosity):
-        raise ValueError(f"viscosity={viscosity!r} must be an ArtificialViscosity")
-    check_range("viscosity.linear", viscosity.linear, 0.0, 10.0, low_open=False)
-    check_range("viscosity.quadratic", viscosity.quadratic, 0.0, 100.0, low_open=False)
+def checked_settings(settings, default, cfl=None, wall_time_limit=None):
+    """``settings`` (None: ``default``) with ``cfl`` and ``wall_time_limit`` where given, checked."""
+    if settings is None:
+        settings = default
+    check_instance("settings", settings, SolverSettings, "a SolverSettings (or None)")
+    if cfl is not None:
+        settings = settings.replace(cfl=cfl)
+    if wall_time_limit is not None:
+        settings = settings.replace(wall_time_limit=wall_time_limit)
+    return settings.validate()
+
+
+def check_viscosity(viscosity, name="viscosity"):
+    """An ArtificialViscosity with 0 <= linear <= 10 and 0 <= quadratic <= 100 (ValueError naming ``name``)."""
+    return _check_viscosity(name, viscosity)
 
 
 def build_slug(
@@ -310,6 +371,7 @@ def build_slug(
     record_profiles=True,
     stop="scene",
     t_end=None,
+    wall_time_limit=None,
     **sand_overrides,
 ):
     """Set up the §4 slug impact: a configured :class:`~sandsim.solver.integrate.Problem`, nothing run yet.
@@ -336,14 +398,21 @@ def build_slug(
         compare runs at one instant
     t_end : end time [s] for ``stop="time"`` (required there); with
         ``stop="scene"`` an optional time limit
+    wall_time_limit : the run's wall-clock limit [s] (overrides
+        ``settings.wall_time_limit``, default 3600 s)
 
-    Every input is checked before anything is built (ValueError naming it).
+    Every input is checked before anything is built (ValueError naming it,
+    its value and the valid range); so is the run's size: one that would
+    need more memory, more than ``max_steps`` steps or longer than the
+    wall-clock limit (estimated from the pulse estimate and the initial
+    stable step, :func:`~sandsim.solver.integrate.check_budget`) is refused.
     """
-    sand, v0, settings = _validated_slug_inputs(rho_init, e, v0, sand, settings, cfl, sand_overrides)
+    sand, v0, settings = _validated_slug_inputs(rho_init, e, v0, sand, settings, cfl, sand_overrides,
+                                                wall_time_limit)
     if n_elements is None:
         sand.validate()
         n_elements = default_n_elements(sand, check_positive("mass_per_area", mass_per_area))
-    validate_slug_inputs(sand, v0, mass_per_area, n_elements, settings, t_bin)
+    t_bin = validate_slug_inputs(sand, v0, mass_per_area, n_elements, settings, t_bin, record_profiles)
     stop_mode = stop_mode_for(stop, t_end)
     check_viscosity(viscosity)
 
@@ -352,19 +421,14 @@ def build_slug(
     nodes = np.linspace(-length, 0.0, n_elements + 1)
     mesh = build_mesh([Body("slug", sand, nodes, np.full(n_elements + 1, v0), viscosity=viscosity, density=density)],
                       spherical=False)
-    t_c4, t_elastic = _pulse_scales(sand, mass_per_area, v0)
-    t_est = max(t_c4, t_elastic)
-    if t_bin is None:
-        # loose sand: the pulse lasts ≈ Eq. C.4; dense sand: C.4 collapses and
-        # the pulse is set by the elastic round trip (measured ≈ 0.75 × 2L/c),
-        # so 600 samples over the larger of the two keeps >= 500 over the pulse
-        t_bin = max(t_c4, 0.35 * t_elastic) / SAMPLES_PER_PULSE
-    snap_every = max(1, int(round(2.5 * t_est / t_bin / 200))) if record_profiles else 0
+    t_est = max(_pulse_scales(sand, mass_per_area, v0))
+    # the default t_bin: 600 samples over the pulse estimate keeps >= 500 over the pulse
+    n_bins, snap_every = _bins_and_snapshots(sand, mass_per_area, v0, t_bin, record_profiles)
     gauge_r, gauge_body = no_gauges()
-    recorder = Recorder(t_bin=t_bin, n_bins=int(3 * t_est / t_bin) + 16, gauge_r=gauge_r, gauge_body=gauge_body,
-                        snap_every=snap_every, n_snap=400 if record_profiles else 0)
+    recorder = Recorder(t_bin=t_bin, n_bins=n_bins, gauge_r=gauge_r, gauge_body=gauge_body,
+                        snap_every=snap_every, n_snap=N_SNAPSHOTS if record_profiles else 0)
     mass_total = float(np.sum(mesh.elements.mass))
-    return Problem(
+    problem = Problem(
         mesh, settings, recorder, K.STOP_SLUG if stop_mode is None else stop_mode,
         t_end=200.0 * t_est if t_end is None else t_end, dt_first=_impact_step(sand, density, length / n_elements, v0),
         dt_max=t_est / 100.0, wall_node=n_elements, wall_x=0.0, t_resolve=IMPACT_TRANSIENT_BINS * t_bin,
@@ -373,7 +437,11 @@ def build_slug(
         scene=dict(sand=sand, v0=v0, mass_per_area=mass_per_area, n_elements=n_elements, viscosity=viscosity,
                    t_bin=t_bin, length=length, x0=mesh.nodes.x.copy(), mass_total=mass_total,
                    record_profiles=record_profiles),
+        t_estimate=pulse_estimate(sand, mass_per_area, v0),
     )
+    check_budget(problem, f"v0={v0:g} m s-1 (rho_init={sand.rho_init:g}, mass_per_area={mass_per_area:g} kg m-2, "
+                          f"kappa={sand.kappa:g} Pa, n_elements={n_elements})")
+    return problem
 
 
 def _target_pressure(problem, stats):

@@ -7,12 +7,16 @@ and prints a one-line summary.  Exit status:
 * 1 - the requested scene is not available in this installation, or the
   output file could not be written;
 * 2 - bad input (argparse usage errors and the library's ``ValueError``);
-* 3 - the solver failed (:class:`sandsim.SolverError`).
+* 3 - the solver failed (:class:`sandsim.SolverError`), or the run passed
+  the wall-clock limit ``--time-limit``;
+* 130 - interrupted (Ctrl-C).
 
-On a non-zero status no output file is written.
+On a non-zero status no output file is written.  Ctrl-C stops a run within
+about a second.
 """
 
 import argparse
+import math
 import os
 import sys
 import textwrap
@@ -27,6 +31,9 @@ EXIT_OK = 0
 EXIT_UNAVAILABLE = 1
 EXIT_BAD_INPUT = 2
 EXIT_SOLVER = 3
+EXIT_INTERRUPTED = 130
+DEFAULT_TIME_LIMIT = 600.0
+"""Default wall-clock limit of a CLI run [s] (the library's own default is 3600 s)."""
 
 DESCRIPTION = f"""\
 sandsim {__version__}: sand-ejecta loads on structures from landmines and
@@ -56,8 +63,9 @@ examples:
   sandsim charge --shell wet --standoff 0.1 0.3 0.9 --out wet.nc
 
 exit status: 0 written, 1 scene unavailable or output not writable,
-2 bad input, 3 solver failure
-(no output file is written on failure).  The first run in a fresh
+2 bad input (also a run too large to finish within the limits), 3 solver
+failure or --time-limit passed, 130 interrupted (Ctrl-C stops a run within
+about a second; no output file is written on failure).  The first run in a fresh
 environment compiles the solver (about 15 s, announced on stderr); set
 NUMBA_CACHE_DIR to a writable folder to keep the compiled code between runs.
 Without --out, a run writes slug_rho<R>_e<E>_v<V>.nc or charge_<shell>.nc in
@@ -84,7 +92,8 @@ def build_parser():
                     "to a netCDF file.  Sand defaults are the paper's section 4 values "
                     "(D = 200 um, rho = 2700 kg m-3, rho_crit = 0.65, alpha = 0.1, beta = 0.3, "
                     "kappa = 1.7 GPa, m = 8 kg m-2, no artificial viscosity); the mesh defaults to 240 elements "
-                    "at CFL 0.25, chosen by the work-precision study for 1 % accuracy (the paper used 120).  SI units."),
+                    "at CFL 0.25, chosen by the work-precision study for 1 % accuracy (the paper used 120).  "
+                    "SI units."),
         epilog="example:\n  sandsim slug --rho-init 0.6 --e 0.01 --v0 500 --out slug.nc",
     )
     slug.add_argument("--rho-init", type=float, default=0.1, metavar="R",
@@ -96,8 +105,10 @@ def build_parser():
     slug.add_argument("--out", default=None, metavar="PATH.nc",
                       help="output netCDF file, written atomically (default: slug_rho<R>_e<E>_v<V>.nc in the "
                            "working directory)")
-    slug.add_argument("--n-elements", type=int, default=None, metavar="N", help="number of elements (default: 240; paper: 120)")
-    slug.add_argument("--cfl", type=float, default=None, metavar="C", help="CFL safety factor in (0, 1] (default: 0.25)")
+    slug.add_argument("--n-elements", type=int, default=None, metavar="N",
+                      help="number of elements (default: 240; paper: 120)")
+    slug.add_argument("--cfl", type=float, default=None, metavar="C",
+                      help="CFL safety factor in (0, 1] (default: 0.25)")
     slug.add_argument("--mass-per-area", type=float, default=None, metavar="M",
                       help="slug mass per area m [kg m-2] (default: 8)")
     slug.add_argument("--kappa", type=float, default=None, metavar="K",
@@ -110,6 +121,7 @@ def build_parser():
                       help="linear artificial viscosity coefficient [1] (default: 0, off)")
     slug.add_argument("--viscosity-quadratic", type=float, default=0.0, metavar="Y",
                       help="quadratic artificial viscosity coefficient [1] (default: 0, off)")
+    _add_time_limit(slug)
     slug.set_defaults(func=_cmd_slug)
 
     charge = sub.add_parser(
@@ -140,8 +152,16 @@ def build_parser():
     charge.add_argument("--e", type=float, default=None, metavar="E",
                         help="coefficient of restitution of the shell sand [1] (paper: 0.9)")
     charge.add_argument("--cfl", type=float, default=None, metavar="C", help="CFL safety factor in (0, 1]")
+    _add_time_limit(charge)
     charge.set_defaults(func=_cmd_charge)
     return parser
+
+
+def _add_time_limit(sub):
+    sub.add_argument("--time-limit", type=float, default=DEFAULT_TIME_LIMIT, metavar="SECONDS",
+                     help="wall-clock limit of the solver [s]: a run estimated to need longer is refused "
+                          "(exit 2), one that passes it stops (exit 3); nothing is written "
+                          f"(default: {DEFAULT_TIME_LIMIT:g})")
 
 
 def _error(message, code):
@@ -175,6 +195,10 @@ def _notice(message):
     print(message, file=sys.stderr, flush=True)
 
 
+def _run_notice(t, steps, seconds):
+    _notice(f"{PROG}: solver running (t={t:.3g} s after {steps} steps); Ctrl-C stops it")
+
+
 def _run_and_write(run, out):
     """Call ``run()``; write its dataset to ``out`` only when it succeeds."""
     from .io import write_netcdf
@@ -182,6 +206,7 @@ def _run_and_write(run, out):
     from .solver.integrate import SolverError
 
     integrate.compile_notice = _notice
+    integrate.run_notice = _run_notice
     start = time.perf_counter()
     try:
         ds = run()
@@ -201,11 +226,36 @@ def _attr(ds, name, default=float("nan")):
     return ds.attrs.get(name, default)
 
 
+def _number(value, spec):
+    """``value`` formatted with ``spec``; NaN as "undefined", ±inf as "inf"/"-inf" (never an exception)."""
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        return "undefined"
+    if math.isnan(value):
+        return "undefined"
+    if math.isinf(value):
+        return "inf" if value > 0 else "-inf"
+    return format(value, spec)
+
+
+def _figure(ds, name, spec):
+    """A scalar of the dataset, formatted (``_number``); "undefined" when absent or not a scalar."""
+    if name not in ds or ds[name].size != 1:
+        return "undefined"
+    return _number(ds[name].values.reshape(()), spec)
+
+
+def _steps(ds):
+    return _number(_attr(ds, "n_steps"), ".0f")
+
+
 def _cmd_slug(args):
     from .scenes.slug import run_slug
     from .solver.mesh import ArtificialViscosity
 
     kwargs = _given(args, ("n_elements", "cfl", "mass_per_area", "kappa", "diameter", "rho_crit"))
+    kwargs["wall_time_limit"] = args.time_limit
     if args.viscosity_linear or args.viscosity_quadratic:
         kwargs["viscosity"] = ArtificialViscosity(linear=args.viscosity_linear, quadratic=args.viscosity_quadratic)
 
@@ -218,9 +268,9 @@ def _cmd_slug(args):
         return code
     print(
         f"slug rho_init={args.rho_init:g} e={args.e:g} v0={args.v0:g} m s-1: "
-        f"I_ratio={float(ds['I_ratio']):.4f} p_plateau={float(ds['p_plateau']):.4g} Pa "
-        f"t_pulse={float(ds['t_pulse']):.4g} s steps={int(_attr(ds, 'n_steps', -1))} "
-        f"solver {float(_attr(ds, 'wall_time_s')):.3g} s (call {elapsed:.3g} s) -> {out}"
+        f"I_ratio={_figure(ds, 'I_ratio', '.4f')} p_plateau={_figure(ds, 'p_plateau', '.4g')} Pa "
+        f"t_pulse={_figure(ds, 't_pulse', '.4g')} s steps={_steps(ds)} "
+        f"solver {_number(_attr(ds, 'wall_time_s'), '.3g')} s (call {elapsed:.3g} s) -> {out}"
     )
     return EXIT_OK
 
@@ -251,7 +301,7 @@ def _charge_summary(ds):
     for name in ("I_s", "p_d_peak", "p_s_peak", "t_arrival"):
         if name in ds.data_vars and ds[name].ndim == 1 and ds[name].size <= 12:
             units = ds[name].attrs.get("units", "")
-            values = ",".join(f"{float(v):.4g}" for v in ds[name].values)
+            values = ",".join(_number(v, ".4g") for v in ds[name].values)
             parts.append(f"{name}=[{values}]{' ' + units if units else ''}")
     return " ".join(parts)
 
@@ -262,6 +312,7 @@ def _cmd_charge(args):
         return _error("the charge scene (sandsim.run_charge) is not available in this installation "
                       f"of sandsim {__version__}", EXIT_UNAVAILABLE)
     kwargs = _given(args, ("n_elements_gas", "n_elements_sand", "gamma", "rho_init", "e", "cfl"))
+    kwargs["wall_time_limit"] = args.time_limit
     if args.standoff is not None:
         kwargs["standoffs"] = list(args.standoff)
 
@@ -277,8 +328,8 @@ def _cmd_charge(args):
     figures = _charge_summary(ds)
     print(
         f"charge shell={args.shell} standoffs=[{standoffs}] m: "
-        f"{figures + ' ' if figures else ''}steps={int(_attr(ds, 'n_steps', -1))} "
-        f"solver {float(_attr(ds, 'wall_time_s')):.3g} s (call {elapsed:.3g} s) -> {out}"
+        f"{figures + ' ' if figures else ''}steps={_steps(ds)} "
+        f"solver {_number(_attr(ds, 'wall_time_s'), '.3g')} s (call {elapsed:.3g} s) -> {out}"
     )
     return EXIT_OK
 
@@ -293,7 +344,11 @@ def main(argv=None):
     if args.command is None:
         parser.print_usage(sys.stderr)
         return _error("choose a subcommand: slug or charge (see 'sandsim --help')", EXIT_BAD_INPUT)
-    return args.func(args)
+    try:
+        return args.func(args)
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted; nothing was written", file=sys.stderr, flush=True)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -118,7 +118,8 @@ def test_charge_forwards_only_the_given_options(tmp_path, capsys, monkeypatch):
     code = cli.main(["charge", "--shell", "wet", "--standoff", "0.1", "0.3", "0.9", "--n-elements-sand", "80",
                      "--gamma", "1.3", "--out", str(out)])
     assert code == 0
-    assert calls == [dict(shell="wet", standoffs=[0.1, 0.3, 0.9], n_elements_sand=80, gamma=1.3)]
+    assert calls == [dict(shell="wet", standoffs=[0.1, 0.3, 0.9], n_elements_sand=80, gamma=1.3,
+                          wall_time_limit=cli.DEFAULT_TIME_LIMIT)]
     assert out.exists()
     assert "steps=7" in capsys.readouterr().out
 
@@ -229,3 +230,87 @@ def test_symlinked_out_is_written_through(tmp_path):
     assert link.is_symlink()
     with xr.open_dataset(target) as ds:
         assert ds.attrs["rho_init"] == 0.6
+
+
+def test_time_limit_is_forwarded_and_checked(tmp_path, capsys, monkeypatch):
+    """--time-limit reaches the scene as wall_time_limit (default 600 s); a bad value is exit 2 naming it."""
+    import sandsim.scenes.slug as slug_module
+
+    calls = []
+
+    def fake_run_slug(*args, **kwargs):
+        calls.append(kwargs)
+        return xr.Dataset({"I_ratio": 0.5, "p_plateau": 1.0, "t_pulse": 1e-4}, attrs={"n_steps": 3})
+
+    monkeypatch.setattr(slug_module, "run_slug", fake_run_slug)
+    assert cli.main(["slug", "--out", str(tmp_path / "a.nc")]) == 0
+    assert cli.main(["slug", "--time-limit", "5", "--out", str(tmp_path / "b.nc")]) == 0
+    assert [c["wall_time_limit"] for c in calls] == [600.0, 5.0]
+    monkeypatch.undo()
+    assert cli.main(["slug", "--time-limit", "-1", "--n-elements", "8", "--out", str(tmp_path / "c.nc")]) == 2
+    assert "wall_time_limit=-1.0" in capsys.readouterr().err
+    assert not (tmp_path / "c.nc").exists()
+
+
+def test_run_past_the_time_limit_exits_3_and_writes_nothing(tmp_path, capsys):
+    """A run that passes --time-limit stops with exit 3 naming the limit; no file (a soft slug, kappa 1 MPa)."""
+    out = tmp_path / "soft.nc"
+    code = cli.main(["slug", "--rho-init", "0.6", "--e", "0.01", "--kappa", "1e6", "--time-limit", "0.5",
+                     "--out", str(out)])
+    assert code == 3
+    assert "wall_time_limit=0.5 s exceeded" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_run_too_long_for_the_time_limit_is_refused_with_exit_2(tmp_path, capsys):
+    """`sandsim slug --v0 0.01` (~2e8 steps) is refused before it runs: exit 2 naming v0, nothing written."""
+    out = tmp_path / "slow.nc"
+    assert cli.main(["slug", "--v0", "0.01", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "v0=0.01" in err and "steps" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_keyboard_interrupt_exits_130_and_writes_nothing(tmp_path, capsys, monkeypatch):
+    """Ctrl-C (KeyboardInterrupt) during a run: "interrupted" on stderr, exit 130, no output file."""
+    import sandsim.scenes.slug as slug_module
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(slug_module, "run_slug", interrupted)
+    out = tmp_path / "x.nc"
+    assert cli.main(["slug", "--out", str(out)]) == 130
+    assert "interrupted" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_summary_survives_nan_and_inf(tmp_path, capsys, monkeypatch):
+    """NaN, inf and missing figures print as "undefined"/"inf" instead of crashing the summary."""
+    import sandsim.scenes.slug as slug_module
+
+    nan, inf = float("nan"), float("inf")
+    monkeypatch.setattr(slug_module, "run_slug", lambda *a, **k: xr.Dataset(
+        {"I_ratio": nan, "p_plateau": inf, "shock_width": nan, "eta_A5": inf, "p_analytic": inf},
+        attrs={"n_steps": nan, "wall_time_s": inf}))
+    assert cli.main(["slug", "--out", str(tmp_path / "s.nc")]) == 0
+    summary = capsys.readouterr().out
+    assert "I_ratio=undefined" in summary and "p_plateau=inf Pa" in summary
+    assert "t_pulse=undefined" in summary and "steps=undefined" in summary
+
+    monkeypatch.setattr(cli, "_load_run_charge", lambda: lambda **kw: xr.Dataset(
+        {"I_s": ("standoff", [nan, inf])}, coords={"standoff": [0.1, 0.2]}, attrs={"n_steps": 4}))
+    assert cli.main(["charge", "--shell", "wet", "--out", str(tmp_path / "c.nc")]) == 0
+    assert "I_s=[undefined,inf]" in capsys.readouterr().out
+
+
+def test_output_path_is_checked_before_the_run(tmp_path, capsys, monkeypatch):
+    """A bad --out is refused without calling the scene at all."""
+    import sandsim.scenes.slug as slug_module
+
+    calls = []
+    monkeypatch.setattr(slug_module, "run_slug", lambda *a, **k: calls.append(1))
+    (tmp_path / "dir.nc").mkdir()
+    assert cli.main(["slug", "--out", str(tmp_path / "dir.nc")]) == 2
+    assert cli.main(["slug", "--out", str(tmp_path / "x.txt")]) == 2
+    assert calls == []

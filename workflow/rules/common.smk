@@ -77,7 +77,8 @@ for _point in SLUG["profiles"]:
 SLUG_RUN = dict(
     mass_per_area=float(SLUG["mass_per_area"]),
     n_elements=int(SLUG["n_elements"]),
-    solver={key: float(value) for key, value in sorted(SLUG["solver"].items())},
+    # the wall-clock limit changes no result: not an input of the chunks (simulate_slug reads it from the config)
+    solver={key: float(value) for key, value in sorted(SLUG["solver"].items()) if key != "wall_time_limit"},
 )
 
 SHELLS = [shell for shell in ("bare", "dry", "wet") if shell in CHARGE["shells"]]

@@ -94,6 +94,15 @@ properties:
             exclusiveMinimum: 0
             maximum: 1
             default: 0.2
+          wall_time_limit:
+            description: >
+              Wall-clock limit of one slug run [s], in (0, 2592000] (sandsim.SolverSettings.wall_time_limit):
+              a run estimated to need longer is refused before any job starts, one that passes it fails
+              its job. It changes no result, so it is not recorded and a change reruns nothing.
+            type: number
+            exclusiveMinimum: 0
+            maximum: 2592000
+            default: 3600
       profiles:
         description: >
           Extra grid points (beyond those the figures need) whose velocity and density
@@ -164,6 +173,15 @@ properties:
         exclusiveMinimum: 0
         maximum: 1
         default: null
+      wall_time_limit:
+        description: >
+          Wall-clock limit of one charge run [s], in (0, 2592000] (sandsim.run_charge's
+          wall_time_limit): a run that passes it fails its job. It changes no result, so it is not
+          recorded and a change reruns nothing.
+        type: number
+        exclusiveMinimum: 0
+        maximum: 2592000
+        default: 3600
 
   plots:
     description: What the figures show. Values not on the grid are replaced by the nearest grid value.

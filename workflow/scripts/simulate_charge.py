@@ -31,6 +31,8 @@ def main(smk, log):
     print(f"[charge {shell}] start: standoffs={standoffs} m, options={kwargs}, sandsim {sandsim.__version__}",
           file=log, flush=True)
     t0 = time.perf_counter()
+    if "wall_time_limit" in inspect.signature(run_charge).parameters:
+        kwargs.setdefault("wall_time_limit", float(smk.config.get("charge", {}).get("wall_time_limit", 3600.0)))
     ds = run_charge(shell=shell, standoffs=standoffs, **kwargs)
     print(f"[charge {shell}] done: {ds.attrs.get('n_steps', '?')} steps, t_end={ds.attrs.get('t_end', '?')} s, "
           f"{time.perf_counter() - t0:.1f} s", file=log, flush=True)

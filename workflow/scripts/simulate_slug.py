@@ -19,7 +19,8 @@ def main(smk, log):
     rho_init, e, v0s = float(run["rho_init"]), float(run["e"]), [float(v) for v in run["v0"]]
     if v0s != study.parse_values(smk.wildcards.v0s):
         raise ValueError(f"params.inputs v0={v0s} do not match the chunk's file name v0~{smk.wildcards.v0s}")
-    settings = sandsim.SolverSettings(**run["solver"])
+    limit = float(smk.config.get("slug", {}).get("solver", {}).get("wall_time_limit", 3600.0))
+    settings = sandsim.SolverSettings(**run["solver"], wall_time_limit=limit)
     profile_v0 = {float(v) for v in run["profile_v0"]}
     tag = f"slug rho_init={study.format_value(rho_init)} e={study.format_value(e)}"
     print(f"[{tag}] {len(v0s)} point(s): v0 = {smk.wildcards.v0s.replace('_', ', ')} m/s; "

@@ -48,13 +48,14 @@ def test_split_peaks_cover_the_trace(runs):
     assert "p_d_peak_leading" not in runs["bare"]
     p_d, time = ds["p_d"].values, ds["time"].values
     for g in range(len(STANDOFFS)):
-        t_half = float(ds["t_mass_half"][g])
-        assert float(ds["t_arrival"][g]) < t_half < float(ds["t_departure"][g])
-        k = int(np.argmin(np.abs(time - t_half)))
-        assert float(ds["p_d_peak_leading"][g]) == np.max(p_d[g, :k + 1])
-        assert float(ds["p_d_peak_trailing"][g]) == np.max(p_d[g, k:])
+        t_a, t_e = float(ds["t_arrival"][g]), float(ds["t_departure"][g])
+        assert float(ds["t_split"][g]) == pytest.approx(0.5 * (t_a + t_e), rel=1e-14)
+        late = time >= float(ds["t_split"][g])
+        assert float(ds["p_d_peak_leading"][g]) == np.max(p_d[g, ~late])
+        assert float(ds["p_d_peak_trailing"][g]) == np.max(p_d[g, late])
         assert max(float(ds["p_d_peak_leading"][g]), float(ds["p_d_peak_trailing"][g])) == np.max(p_d[g])
         assert np.max(p_d[g]) <= float(ds["p_d_peak"][g]) * (1 + 1e-12)  # bin averages never exceed the true peak
+        assert 0.0 < float(ds["mass_fraction_trailing"][g]) < 1.0
 
 
 def test_collect_charge_carries_the_flags(runs):

@@ -623,7 +623,7 @@ def _charge_variables(problem, stats, time, n_used):
         data.update(_bare_variables(problem, time, p_s, p_d, fronts, t_dep))
     else:
         data.update(_sand_variables(problem, fronts, gauge_bins[2::3], t_arr, t_dep, gauge_state[K.G_IMPULSE].copy()))
-        data.update(_split_peaks(time, p_d, gauge_bins[2::3]))
+        data.update(_split_peaks(time, p_d, gauge_bins[2::3], t_arr, t_dep))
     data.update(_quality_variables(problem, stats, time, p_d, t_arr, t_dep, data))
     data.update(_profile_variables(problem))
     return data
@@ -662,27 +662,34 @@ def _quality_variables(problem, stats, time, p_d, t_arr, t_dep, data):
     )
 
 
-def _split_peaks(time, p_d, mass_bins):
-    """Peaks of the p_d trace before and after the time its cumulative mass flux reaches half its total."""
+def _split_peaks(time, p_d, mass_bins, t_arr, t_dep):
+    """Peaks of the p_d trace before and after the middle of the sand's transit through the gauge, and the share of
+    the mass flux after it."""
+    t_split = 0.5 * (t_arr + t_dep)
     n_g = p_d.shape[0]
-    t_half = np.full(n_g, np.nan)
     leading = np.full(n_g, np.nan)
     trailing = np.full(n_g, np.nan)
+    share = np.full(n_g, np.nan)
     for g in range(n_g):
-        cumulative = np.cumsum(mass_bins[g])
-        if not cumulative.size or not cumulative[-1] > 0.0:
+        if not np.isfinite(t_split[g]):
             continue
-        k = int(np.searchsorted(cumulative, 0.5 * cumulative[-1]))
-        t_half[g] = time[k]
-        leading[g] = float(np.max(p_d[g, :k + 1]))
-        trailing[g] = float(np.max(p_d[g, k:]))
-    split = "the output interval in which the cumulative mass flux through the gauge reaches half its total"
+        late = time >= t_split[g]
+        early = ~late
+        if np.any(early):
+            leading[g] = float(np.max(p_d[g, early]))
+        if np.any(late):
+            trailing[g] = float(np.max(p_d[g, late]))
+        total = float(np.sum(mass_bins[g]))
+        share[g] = float(np.sum(mass_bins[g, late])) / total if total > 0.0 else np.nan
+    split = "t_split, the middle of the sand's transit through the gauge (t_arrival + t_departure)/2"
     return dict(
-        t_mass_half=_per_standoff(t_half, "s", f"centre of {split} (the split between leading and trailing sand)"),
-        p_d_peak_leading=_per_standoff(leading, "Pa", f"largest p_d (output-interval average) up to and including "
-                                                      f"{split}: the leading half of the sand by mass"),
+        t_split=_per_standoff(t_split, "s", "(t_arrival + t_departure)/2: splits the load into the leading edge and "
+                                            "the trailing sheet"),
+        p_d_peak_leading=_per_standoff(leading, "Pa", f"largest p_d (output-interval average) before {split}: the "
+                                                      "leading edge"),
         p_d_peak_trailing=_per_standoff(trailing, "Pa", f"largest p_d (output-interval average) from {split} on: "
-                                                        f"the trailing half of the sand by mass"),
+                                                        "the trailing sheet"),
+        mass_fraction_trailing=_per_standoff(share, "1", f"share of the mass flux through the gauge from {split} on"),
     )
 
 
@@ -717,8 +724,8 @@ def assemble_charge(problem, stats):
 
     Gauge traces p_s, p_d (standoff, time) and their peaks; fronts; I_s,
     p_avg, arrival and departure per stand-off (bare: also the side-on
-    positive phase; sand: also the p_d peaks of the leading and trailing
-    halves of the sand by mass); per-gauge ``trace_roughness`` of p_d and
+    positive phase; sand: also the p_d peaks of the leading edge and the
+    trailing sheet, split at the middle of the transit); per-gauge ``trace_roughness`` of p_d and
     ``quality_flag`` (:mod:`sandsim.scenes.flags`), the run's
     ``steps_over_cfl_minimum``; conservation diagnostics; profiles of the
     outer body.

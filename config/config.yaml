@@ -16,6 +16,7 @@ slug:
     cfl: 0.25              # the slug scene's default
     dt_growth: 1.02
     volume_limit: 0.2
+    wall_time_limit: 3600  # s per run; changes no result (not recorded, reruns nothing)
   profiles: []            # extra points whose profiles are kept (the figures' own are added)
 
 charge:
@@ -25,6 +26,7 @@ charge:
   n_elements_sand: null    # null: the scene default (dry 800, wet 600; the paper used 400)
   gamma: 1.4
   cfl: null               # null: the scene's default
+  wall_time_limit: 3600   # s per run; changes no result (not recorded, reruns nothing)
 
 plots:
   loose_rho_init: 0.1

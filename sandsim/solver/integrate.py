@@ -37,9 +37,10 @@ FIRST_SLICE_ELEMENT_STEPS = 200_000
 NS_PER_ELEMENT_STEP = 5.0
 """A lower bound on the cost of one element-step [ns] for the pre-run estimate.
 
-Measured on one core of the development machine: 15-25 ns for the slug and
-the charges (see the test that checks it); the estimate takes less so that it
-refuses only runs that cannot finish in time even on a faster machine."""
+Measured on one core of the development machine: 30-90 ns for the default
+slug and charges (a test checks that it stays below the measured cost); the
+estimate takes less so that it refuses only runs that cannot finish in time
+even on a faster machine."""
 MEMORY_LIMIT_BYTES = 4 * 2**30
 """Most memory a run may need (4 GiB; less on a machine with less than twice that)."""
 

@@ -10,7 +10,7 @@ slug:
   e: [0.01, 0.5, 0.9]
   v0: [100, 200, 300, 400, 500, 600, 700, 800, 900, 1000]
   mass_per_area: 8.0      # kg m-2
-  n_elements: 240          # the library default (1 % in every quantity of interest); the paper used 120
+  n_elements: null         # null: the library default (240, more where the front is thinner); the paper used 120
   chunk_size: 10          # grid points per simulation job
   solver:
     cfl: 0.25              # the slug scene's default
@@ -22,7 +22,7 @@ slug:
 charge:
   shells: [bare, dry, wet]
   standoffs: [0.1, 0.2, 0.3, 0.5, 0.7, 0.9]   # m, from the surface of the undeformed shell
-  n_elements_gas: null     # null: the scene default per shell (dry/wet 100, bare 300)
+  n_elements_gas: null     # null: the scene default per shell (dry/wet 100, bare 400)
   n_elements_sand: null    # null: the scene default (dry 800, wet 600; the paper used 400)
   gamma: 1.4
   cfl: null               # null: the scene's default

@@ -76,7 +76,7 @@ for _point in SLUG["profiles"]:
 # Everything a slug run depends on besides its grid point (a change reruns the chunks).
 SLUG_RUN = dict(
     mass_per_area=float(SLUG["mass_per_area"]),
-    n_elements=int(SLUG["n_elements"]),
+    n_elements=None if SLUG["n_elements"] is None else int(SLUG["n_elements"]),
     # the wall-clock limit changes no result: not an input of the chunks (simulate_slug reads it from the config)
     solver={key: float(value) for key, value in sorted(SLUG["solver"].items()) if key != "wall_time_limit"},
 )

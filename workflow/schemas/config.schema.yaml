@@ -52,14 +52,16 @@ properties:
         default: 8.0
       n_elements:
         description: >
-          Number of elements in the slug, in [2, 30000) (default 240, chosen by the work-precision
-          study for 1 % accuracy in every quantity of interest; the paper used 120). The library
-          accepts up to 10^6, but the cost of a run grows about as the square of the count (more
-          elements, each with a shorter stable step): 30000 is the study's practical limit.
-        type: integer
+          Number of elements in the slug, in [2, 30000); null keeps the library default per grid
+          point (sandsim.scenes.slug.default_n_elements: 240, chosen by the work-precision study
+          for 1 % accuracy, or enough for two elements across the steady densification front where
+          it is thinner, 521 at e = 0.01, at most 960; the paper used 120). The library accepts up
+          to 10^6, but the cost of a run grows about as the square of the count (more elements,
+          each with a shorter stable step): 30000 is the study's practical limit.
+        type: [integer, "null"]
         minimum: 2
         exclusiveMaximum: 30000
-        default: 240
+        default: null
       chunk_size:
         description: >
           Most grid points a new simulation job runs (all of one rho_init and e).
@@ -145,7 +147,7 @@ properties:
       n_elements_gas:
         description: >
           Elements in the detonation products; null keeps the scene default per shell
-          (sandsim.scenes.charge.DEFAULT_MESH: dry/wet 100, bare 300; the paper used 100);
+          (sandsim.scenes.charge.DEFAULT_MESH: dry/wet 100, bare 400; the paper used 100);
           in [2, 100000], the library's range.
         type: [integer, "null"]
         minimum: 2

@@ -292,7 +292,8 @@ def classify_slug(ds):
     reasons = []
     allowed = dict(shock_width="any", shock_width_time="any")
     if ds.attrs["rho_init"] >= ds.attrs["rho_crit"]:
-        allowed["p_analytic"] = "inf"
+        # no densification front: Eq. C.3 is infinite and the steady front has no width
+        allowed.update(p_analytic="inf", steady_front_width="any", front_elements="any")
     if ds.attrs["e"] >= 1.0:
         allowed["eta_A5"] = "inf"
     reasons += [f"non-finite output {b}" for b in _nonfinite(ds, allowed)]
@@ -327,6 +328,8 @@ def classify_charge(ds):
     shell = ds.attrs["shell"]
     fronts = ("r_gas", "r_leading", "r_trailing", "r_shock")
     allowed = {f: "last" for f in fronts}
+    # a load that passes within one output interval has no roughness and no split peaks (documented NaN)
+    allowed.update(trace_roughness="any", p_d_peak_leading="any", p_d_peak_trailing="any")
     if shell != "bare" and ds.attrs["sand_e"] >= 1.0:
         allowed["eta_A5"] = "inf"
     reasons = [f"non-finite output {b}" for b in _nonfinite(ds, allowed)]

@@ -655,7 +655,8 @@ def _quality_variables(problem, stats, time, p_d, t_arr, t_dep, data):
     return dict(
         trace_roughness=_per_standoff(roughness, "1", "rms change of p_d between output intervals over its mean, "
                                                       "over the load (t_arrival to t_departure; 0: smooth, ~1: "
-                                                      "rattles); NaN where nothing arrived"),
+                                                      "rattles); NaN where nothing arrived or the load passed within "
+                                                      "one output interval"),
         steps_over_cfl_minimum=_scalar(over_cfl, "1", "steps taken / steps at CFL x the stable step of the initial "
                                                       "mesh over the run"),
         quality_flag=xr.DataArray(flag, dims="standoff", attrs=flag_attrs),
@@ -686,9 +687,9 @@ def _split_peaks(time, p_d, mass_bins, t_arr, t_dep):
         t_split=_per_standoff(t_split, "s", "(t_arrival + t_departure)/2: splits the load into the leading edge and "
                                             "the trailing sheet"),
         p_d_peak_leading=_per_standoff(leading, "Pa", f"largest p_d (output-interval average) before {split}: the "
-                                                      "leading edge"),
+                                                      "leading edge (NaN: no output interval before it)"),
         p_d_peak_trailing=_per_standoff(trailing, "Pa", f"largest p_d (output-interval average) from {split} on: "
-                                                        "the trailing sheet"),
+                                                        "the trailing sheet (NaN: no output interval after it)"),
         mass_fraction_trailing=_per_standoff(share, "1", f"share of the mass flux through the gauge from {split} on"),
     )
 

@@ -1257,6 +1257,10 @@ def record_gauges(materials, nodes, elements, bodies, gauges, settings, t_old, d
         _deposit(gauges.bins, 3 * gi + 2, t_old, t, t_bin, crossed / (area * dt))
         if k >= 0:
             _gauge_peaks(state, gi, t, p_s, p_s + elements.mass[k] / elements.vol[k] * vel * vel)
+        else:
+            # the material crossed the station within the step (no element holds r_g at its end):
+            # the value at the crossing is the step's momentum flux rate
+            _gauge_peaks(state, gi, t, p_s, p_s + flux / dt)
         if k >= 0 and materials[elements.mat[k], M_TYPE] == TYPE_GAS:
             _air_phases(state, gi, t, dt, p_s, flux, p_ambient)
         elif state[G_T_DEPARTURE, gi] < 0.0:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import re
 
-_NAME = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_.]*)\s*=")
+_NAME = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_.]*)(?:\[\d+\])?\s*=")  # "name=" or "name[i]="
 
 #: Library parameter name (as its error messages start) -> config key.
 SLUG_KEYS = {

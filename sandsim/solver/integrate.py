@@ -238,7 +238,7 @@ class Problem:
         return vec
 
 
-COMPILE_NOTICE_SECONDS = 12
+COMPILE_NOTICE_SECONDS = 20
 """About how long the first compilation of the kernel takes on a 2-core machine [s]."""
 
 compile_notice = None

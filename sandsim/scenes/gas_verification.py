@@ -105,12 +105,9 @@ def _sedov_settings():
     """Default settings with the step limits lifted: the hot core's first steps are orders of magnitude
     shorter than the rest (it expands by orders of magnitude), so a step count estimated from them is far
     too high."""
-    settings = SolverSettings(max_steps=10**10)
-    if "wall_time_limit" in SolverSettings.__dataclass_fields__:
-        from ..solver import integrate
+    from ..solver.integrate import WALL_TIME_LIMIT_MAX
 
-        settings = settings.replace(wall_time_limit=integrate.WALL_TIME_LIMIT_MAX)
-    return settings
+    return SolverSettings(max_steps=10**10, wall_time_limit=WALL_TIME_LIMIT_MAX)
 
 
 def run_sedov(n_elements=400, energy=1.0, rho0=1.0, gamma=1.4, radius=1.0, n_deposit=2, stations=SEDOV_STATIONS,

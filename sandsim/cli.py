@@ -81,7 +81,7 @@ def build_parser():
     parser = argparse.ArgumentParser(prog=PROG, description=DESCRIPTION, epilog=EPILOG, allow_abbrev=False,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="{slug,charge}", title="subcommands")
+    sub = parser.add_subparsers(dest="command", metavar="{slug,charge,export}", title="subcommands")
 
     slug = sub.add_parser(
         "slug", allow_abbrev=False,
@@ -92,7 +92,8 @@ def build_parser():
                     "to a netCDF file.  Sand defaults are the paper's section 4 values "
                     "(D = 200 um, rho = 2700 kg m-3, rho_crit = 0.65, alpha = 0.1, beta = 0.3, "
                     "kappa = 1.7 GPa, m = 8 kg m-2, no artificial viscosity); the mesh defaults to 240 elements "
-                    "at CFL 0.25, chosen by the work-precision study for 1 % accuracy (the paper used 120).  "
+                    "at CFL 0.25, chosen by the work-precision study for 1 % accuracy, or more where the steady "
+                    "densification front is thinner than two elements (the paper used 120).  "
                     "SI units."),
         epilog="example:\n  sandsim slug --rho-init 0.6 --e 0.01 --v0 500 --out slug.nc",
     )
@@ -106,7 +107,8 @@ def build_parser():
                       help="output netCDF file, written atomically (default: slug_rho<R>_e<E>_v<V>.nc in the "
                            "working directory)")
     slug.add_argument("--n-elements", type=int, default=None, metavar="N",
-                      help="number of elements (default: 240; paper: 120)")
+                      help="number of elements (default: 240, or enough for 2 elements across the steady "
+                           "densification front where it is thinner: 521 at e = 0.01; paper: 120)")
     slug.add_argument("--cfl", type=float, default=None, metavar="C",
                       help="CFL safety factor in (0, 1] (default: 0.25)")
     slug.add_argument("--mass-per-area", type=float, default=None, metavar="M",
@@ -154,6 +156,23 @@ def build_parser():
     charge.add_argument("--cfl", type=float, default=None, metavar="C", help="CFL safety factor in (0, 1]")
     _add_time_limit(charge)
     charge.set_defaults(func=_cmd_charge)
+
+    export = sub.add_parser(
+        "export", allow_abbrev=False,
+        help="write a run's load history as a curve for an FE code",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=_wrap("Write the load history of one run file (from 'sandsim slug' or 'sandsim charge') as a "
+                          "piecewise-linear load curve whose integral equals the run's stored impulse: the slug's "
+                          "target pressure, or p_d at every stand-off of a charge (one curve each).  The extension "
+                          "of --out picks the format: .csv, .k (LS-DYNA *DEFINE_CURVE), .inp (Abaqus *AMPLITUDE), "
+                          ".rad (OpenRadioss /FUNCT)."),
+        epilog="example:\n  sandsim export wet.nc --out wet.k --units mm-ms-kg",
+    )
+    export.add_argument("run", metavar="RUN.nc", help="a run file written by 'sandsim slug' or 'sandsim charge'")
+    export.add_argument("--out", required=True, metavar="FILE", help="output file: .csv, .k, .inp or .rad")
+    export.add_argument("--units", default="SI", choices=("SI", "mm-ms-kg", "mm-s-tonne"),
+                        help="unit system: SI (s, Pa), mm-ms-kg (ms, GPa) or mm-s-tonne (s, MPa) (default: SI)")
+    export.set_defaults(func=_cmd_export)
     return parser
 
 
@@ -334,6 +353,22 @@ def _cmd_charge(args):
     return EXIT_OK
 
 
+def _cmd_export(args):
+    import xarray as xr
+
+    from .loads import write_load_curves
+
+    try:
+        with xr.open_dataset(args.run) as ds:
+            written = write_load_curves(ds.load(), args.out, units=args.units)
+    except (OSError, ValueError) as exc:
+        return _error(f"cannot export {args.run}: {exc}", EXIT_BAD_INPUT)
+    for curve in written:
+        print(f"{curve['name']}: {curve['points']} points, integral {curve['integral']:.6g} Pa s "
+              f"(stored impulse {curve['impulse']:.6g} Pa s) -> {args.out}")
+    return EXIT_OK
+
+
 def main(argv=None):
     """Run the CLI with ``argv`` (default ``sys.argv[1:]``); return the exit status."""
     parser = build_parser()
@@ -343,7 +378,7 @@ def main(argv=None):
         return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else EXIT_BAD_INPUT)
     if args.command is None:
         parser.print_usage(sys.stderr)
-        return _error("choose a subcommand: slug or charge (see 'sandsim --help')", EXIT_BAD_INPUT)
+        return _error("choose a subcommand: slug, charge or export (see 'sandsim --help')", EXIT_BAD_INPUT)
     try:
         return args.func(args)
     except KeyboardInterrupt:

@@ -107,3 +107,18 @@ def test_unknown_extension_and_units_are_errors(tmp_path, slug_run):
     with pytest.raises(ValueError, match="units"):
         loads.write_load_curves(slug_run, tmp_path / "x.csv", units="imperial")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_cli_export_writes_each_format_and_reports_the_integral(tmp_path, capsys):
+    """`sandsim export RUN.nc --out FILE` writes the curve and prints its integral beside the stored impulse."""
+    from sandsim import cli
+
+    run = tmp_path / "slug.nc"
+    assert cli.main(["slug", "--rho-init", "0.6", "--e", "0.01", "--n-elements", "40", "--out", str(run)]) == 0
+    capsys.readouterr()
+    for suffix in (".csv", ".k", ".inp", ".rad"):
+        out = tmp_path / f"load{suffix}"
+        assert cli.main(["export", str(run), "--out", str(out), "--units", "mm-s-tonne"]) == 0
+        assert out.is_file() and "integral" in capsys.readouterr().out
+    assert cli.main(["export", str(run), "--out", str(tmp_path / "load.txt")]) == 2
+    assert cli.main(["export", str(tmp_path / "missing.nc"), "--out", str(tmp_path / "x.csv")]) == 2

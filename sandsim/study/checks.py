@@ -18,7 +18,8 @@ def check_dataset(ds, dims, finite=(), required_attrs=PROVENANCE_ATTRS + ("confi
         (variables on ``sample`` are checked where their ``time`` is valid)
     required_attrs : global attributes that must be present
 
-    Every variable and coordinate must carry ``units`` and ``long_name``.
+    Every variable and coordinate must carry ``long_name``, and every numeric
+    one ``units`` (a text variable, such as a per-shell setting's name, has none).
     """
     problems = []
     for dim, size in dict(dims).items():
@@ -32,7 +33,8 @@ def check_dataset(ds, dims, finite=(), required_attrs=PROVENANCE_ATTRS + ("confi
         if attr not in ds.attrs:
             problems.append(f"missing global attribute {attr!r}")
     for name in ds.variables:
-        missing = [a for a in ("units", "long_name") if a not in ds[name].attrs]
+        needed = ("units", "long_name") if ds[name].dtype.kind in "biufcmM" else ("long_name",)
+        missing = [a for a in needed if a not in ds[name].attrs]
         if missing:
             problems.append(f"variable {name!r} lacks {missing}")
     for name in finite:

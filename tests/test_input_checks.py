@@ -36,7 +36,7 @@ def _refused(call, *needles):
     (dict(standoffs=[0.1, np.nan]), ["standoffs[1]=nan"]),
     (dict(standoffs=[-0.1]), ["standoffs[0]=-0.1", "(0.0, inf)"]),
     (dict(standoffs=[0.1, 0.1]), ["distinct"]),
-    (dict(t_bin=1.0), ["t_bin=1.0", "1/20 of the earliest arrival at the nearest gauge", "(0, 1.43e-06]"]),
+    (dict(t_bin=1.0), ["t_bin=1.0", "1/2 of the earliest arrival at the nearest gauge", "(0, 1.43e-05]"]),
     (dict(t_bin=0.0), ["t_bin=0.0"]),
     (dict(t_end=-1.0), ["t_end=-1.0"]),
     (dict(n_snapshots=-1), ["n_snapshots=-1"]),
@@ -158,3 +158,13 @@ def test_helpers():
         with pytest.raises(ValueError, match="True or False"):
             check_bool("b", bad)
     assert check_viscosity("v", ArtificialViscosity(0.0, 0.0)).linear == 0.0
+
+
+@pytest.mark.parametrize("gamma", [1.05, 1.1, 1.4, 3.0])
+def test_default_t_bin_is_valid_for_every_gamma_of_the_robustness_range(gamma):
+    """The t_bin bound must not refuse the scenes' own default output interval (1 µs)."""
+    from sandsim.scenes import charge
+
+    charge.build_charge("bare", gamma=gamma, n_elements_gas=20, n_elements_air=200)
+    for shell in ("dry", "wet"):
+        charge.build_charge(shell, gamma=gamma, n_elements_gas=20, n_elements_sand=40)

@@ -164,10 +164,12 @@ def _sand_for(shell, rho_init, e, overrides):
 
 
 MAX_GAUGES = 10_000
-T_BIN_MAX_FRACTION = 1.0 / 20.0
+T_BIN_MAX_FRACTION = 1.0 / 2.0
 """Largest output interval as a fraction of the earliest possible arrival at the nearest gauge
 (:func:`front_speed_bound`): coarser bins average the pulse away (a 1 s bin gives a
-wet p_peak of kPa instead of 139 MPa)."""
+wet p_peak of kPa instead of 139 MPa).  The bound on the front speed is loose (the products'
+escape speed grows as (γ - 1)^(-1/2): about 20 times the real arrival speed at γ = 1.1), so
+half of it still leaves the default 1 µs bins valid for every γ above about 1.02."""
 MAX_CHARGE_MASS = 1000.0
 """Largest charge mass [kg] accepted."""
 

@@ -28,6 +28,22 @@ def _numbers(line):
     return [float(x) for x in re.findall(r"[-+]?\d+\.\d*(?:[eE][-+]?\d+)?", line)]
 
 
+def _fixed_width_blocks(text, opener, skip, stop):
+    """{name: (t, p)} of blocks that start with ``opener``, name on the next line, pairs of 20-column fields
+    from ``skip`` lines after the opener until a line starting with one of ``stop``."""
+    curves, i = {}, 0
+    while i < len(text):
+        if text[i].startswith(opener):
+            name, rows, i = text[i + 1], [], i + skip
+            while i < len(text) and not text[i].startswith(stop):
+                rows.append([float(text[i][:20]), float(text[i][20:40])])
+                i += 1
+            curves[name] = tuple(np.array(rows).T)
+        else:
+            i += 1
+    return curves
+
+
 def read_back(path):
     """{curve name: (t, p)} parsed from a written file, independently of the writer."""
     text = path.read_text().splitlines()
@@ -39,17 +55,7 @@ def read_back(path):
         return {name: (data[:, 0], data[:, i + 1]) for i, name in enumerate(names)}
     if path.suffix == ".k":
         assert text[0] == "*KEYWORD" and text[-1] == "*END"
-        i = 0
-        while i < len(text):
-            if text[i] == "*DEFINE_CURVE_TITLE":
-                name, rows, i = text[i + 1], [], i + 5
-                while i < len(text) and not text[i].startswith(("*", "$")):
-                    rows.append([float(text[i][:20]), float(text[i][20:40])])
-                    i += 1
-                curves[name] = tuple(np.array(rows).T)
-            else:
-                i += 1
-        return curves
+        return _fixed_width_blocks(text, "*DEFINE_CURVE_TITLE", 5, ("*", "$"))
     if path.suffix == ".inp":
         name = None
         for line in text:
@@ -60,17 +66,7 @@ def read_back(path):
                 curves[name].extend(_numbers(line))
         return {k: (np.array(v[0::2]), np.array(v[1::2])) for k, v in curves.items()}
     if path.suffix == ".rad":
-        i = 0
-        while i < len(text):
-            if text[i].startswith("/FUNCT/"):
-                name, rows, i = text[i + 1], [], i + 3
-                while i < len(text) and not text[i].startswith(("/", "#")):
-                    rows.append([float(text[i][:20]), float(text[i][20:40])])
-                    i += 1
-                curves[name] = tuple(np.array(rows).T)
-            else:
-                i += 1
-        return curves
+        return _fixed_width_blocks(text, "/FUNCT/", 3, ("/", "#"))
     raise AssertionError(path)
 
 

@@ -11,38 +11,7 @@ The names of :mod:`.paper` are re-exported here; the other two modules are
 imported by name (``from sandsim.plots import work_precision``).
 """
 
-from .paper import (
-    FIGURES,
-    FigureSpec,
-    available_figures,
-    bare_kingery_bulmash,
-    charge_fronts,
-    charge_impulse_comparison,
-    charge_pavg_impulse,
-    charge_traces,
-    figure_profile_points,
-    make_figure,
-    save_figure,
-    slug_impulse_map,
-    slug_impulse_ratio,
-    slug_pressure_traces,
-    slug_profiles,
-)
+from . import paper
+from .paper import *  # noqa: F403 (the registry and the figure functions, listed once in paper.__all__)
 
-__all__ = [
-    "FigureSpec",
-    "FIGURES",
-    "available_figures",
-    "make_figure",
-    "save_figure",
-    "figure_profile_points",
-    "slug_pressure_traces",
-    "slug_impulse_ratio",
-    "slug_profiles",
-    "slug_impulse_map",
-    "charge_fronts",
-    "charge_traces",
-    "charge_pavg_impulse",
-    "charge_impulse_comparison",
-    "bare_kingery_bulmash",
-]
+__all__ = list(paper.__all__)

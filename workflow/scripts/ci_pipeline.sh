@@ -10,7 +10,8 @@
 #
 # Usage: bash workflow/scripts/ci_pipeline.sh            (from anywhere)
 # Environment: SANDSIM_CI_SKIP_SLURM=1 skips step 4 (printed as SKIPPED);
-# SANDSIM_SLURM_SCRIPT overrides the path of start-local-slurm.sh.
+# SANDSIM_SLURM_SCRIPT names a script that starts ("start") and stops ("stop") a single-node
+# Slurm on this host; unset, step 4 is skipped (printed as SKIPPED).
 set -euo pipefail
 
 REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
@@ -19,7 +20,7 @@ if ! command -v snakemake >/dev/null 2>&1 && [ -x "$REPO/.venv/bin/snakemake" ];
     export PATH="$REPO/.venv/bin:$PATH"   # Slurm jobs inherit PATH (sbatch --export=ALL)
 fi
 PYTHON=$(command -v python || command -v python3)
-SLURM_SCRIPT=${SANDSIM_SLURM_SCRIPT:-"$REPO/../shared/slurm/start-local-slurm.sh"}
+SLURM_SCRIPT=${SANDSIM_SLURM_SCRIPT:-}
 CI_OUT=results/ci
 SLURM_OUT=results/ci_slurm
 
@@ -96,8 +97,8 @@ if [ "${SANDSIM_CI_SKIP_SLURM:-0}" = 1 ]; then
     echo "SKIPPED: slurm could not start: SANDSIM_CI_SKIP_SLURM=1"
     exit 0
 fi
-if [ ! -f "$SLURM_SCRIPT" ]; then
-    echo "SKIPPED: slurm could not start: $SLURM_SCRIPT not found"
+if [ -z "$SLURM_SCRIPT" ] || [ ! -f "$SLURM_SCRIPT" ]; then
+    echo "SKIPPED: slurm could not start: SANDSIM_SLURM_SCRIPT=${SLURM_SCRIPT:-(unset)} not found"
     exit 0
 fi
 trap 'bash "$SLURM_SCRIPT" stop >/dev/null 2>&1 || true' EXIT

@@ -235,14 +235,13 @@ def side_by_side(reference, fv_cells=(2.5e-4, 1.25e-4, 6.25e-5), sandsim_meshes=
     import sandsim
 
     rows = []
-    sandsim.run_charge("bare", n_elements_gas=20, n_elements_air=200, stop="time", t_end=2e-5)  # compile
-    for mesh in sandsim_meshes:
+    for mesh in sandsim_meshes:  # wall_time_s excludes the first run's compilation
         times = []
         for _ in range(repeats):
             ds = sandsim.run_charge("bare", **(mesh or {}))
             times.append(float(ds.attrs["wall_time_s"]))
-        values = {"p_so_peak": ds["p_so_peak"].values, "i_so": ds["i_so"].values,
-                  "t_arrival": ds["t_so_arrival"].values if "t_so_arrival" in ds else ds["t_arrival"].values}
+        # t_arrival has the peer's definition (overpressure above 1e-3 of ambient); t_so_arrival is Kingery-Bulmash's
+        values = {"p_so_peak": ds["p_so_peak"].values, "i_so": ds["i_so"].values, "t_arrival": ds["t_arrival"].values}
         rows.append(dict(solver="sandsim", mesh=mesh or "defaults", wall_time_s=float(np.median(times)),
                          n_steps=int(ds.attrs["n_steps"]), n_cells=int(ds.attrs["n_elements"]),
                          errors=largest_error(values, reference)))

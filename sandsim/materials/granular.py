@@ -36,7 +36,13 @@ def linear_concentration(rho_bar):
     return 1.0 / (np.cbrt(RHO_BAR_MAX / rho_bar) - 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def linear_concentration_from_root(root):
+    """λ of Eq. 3.8 from root = (ρ̄_max/ρ̄)^{1/3}, for a caller that holds that cube root: 1/(root - 1)."""
+    return 1.0 / (root - 1.0)
+
+
+@njit(cache=True, inline="always")
 def bagnold_g(lam, prefactor):
     """g of Eq. 3.18 with f = eλ (Eq. 3.20): g = λ² · e ζ ρ D², ``prefactor`` from :func:`bagnold_prefactor`."""
     return lam * lam * prefactor
@@ -64,13 +70,13 @@ def bagnold_flow_rate(d_r, d_t, d_kk, alpha, beta):
     return alpha * equivalent_strain_rate(d_r, d_t) - beta * d_kk
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def uniaxial_bagnold_factor(alpha, beta):
     """2α/3 + β: in uniaxial compression ε̇_f = (2α/3 + β)|ε̇| (Eqs. 3.13-3.15)."""
     return 2.0 * alpha / 3.0 + beta
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def bagnold_tangent(g, alpha, beta, rate):
     """Upper bound on dσ_r/dε̇_r of Eq. 3.21 at strain-rate magnitude ``rate`` [Pa s].
 
@@ -133,6 +139,30 @@ def bagnold_stress(d_r, d_t, g, alpha, beta):
     return sig_r, sig_t, power, tangent
 
 
+@njit(cache=True, inline="always")
+def uniaxial_bagnold_stress(rate, g, alpha, beta):
+    """Eq. 3.21 in uniaxial strain (ε̇_r = ``rate``, ε̇_θ = 0) in closed form, with no division.
+
+    With ε̇_θ = 0, ε̇_e = 2/3 |ε̇|, ε̇_m = ε̇ and ε̇_f = α ε̇_e - β ε̇ (Eq. 3.15);
+    while ε̇_f > 0 the stresses are those of :func:`bagnold_stress`.  Returns
+    (σ_r, σ_t, μ, tangent): μ = σ_r/ε̇ the secant viscosity in compression
+    (ε̇ < 0), where it is (2/3)(2α/3 + β) g ε̇_f, equal to
+    :func:`bagnold_secant_viscosity`, else 0; the tangent is
+    :func:`bagnold_tangent` at |ε̇|.
+    """
+    magnitude = abs(rate)
+    d_f = alpha * (2.0 / 3.0) * magnitude - beta * rate
+    if d_f <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    coef = g * d_f
+    sig_m = -beta * coef * (2.0 / 3.0) * magnitude
+    shear = (2.0 / 3.0) * alpha * coef
+    sig_r = shear * (2.0 / 3.0) * rate + sig_m
+    sig_t = -shear * (1.0 / 3.0) * rate + sig_m
+    mu = (2.0 / 3.0) * uniaxial_bagnold_factor(alpha, beta) * coef if rate < 0.0 else 0.0
+    return sig_r, sig_t, mu, bagnold_tangent(g, alpha, beta, magnitude)
+
+
 @njit(cache=True)
 def log_ratio(y):
     """ln(y) for a positive ratio y, cheap near y = 1.
@@ -142,10 +172,24 @@ def log_ratio(y):
     ordinary consolidation strains); falls back to the library log otherwise.
     """
     u = (y - 1.0) / (y + 1.0)
-    if abs(u) < 0.08:
-        u2 = u * u
-        return 2.0 * u * (1.0 + u2 * (1.0 / 3.0 + u2 * (0.2 + u2 * (1.0 / 7.0 + u2 * (1.0 / 9.0)))))
+    if abs(u) < LOG_SERIES_RADIUS:
+        return log_ratio_series(y)
     return math.log(y)
+
+
+LOG_SERIES_RADIUS = 0.08
+"""|u| below which :func:`log_ratio_series` is exact to 1e-12 (relative)."""
+LOG_SERIES_LOWEST_RATIO = (1.0 - LOG_SERIES_RADIUS) / (1.0 + LOG_SERIES_RADIUS)
+"""The smallest y = V/V_crit for which :func:`consolidation_stress_near_critical` holds (about 0.852)."""
+
+
+@njit(cache=True, inline="always")
+def log_ratio_series(y):
+    """The series of :func:`log_ratio`, 2 atanh(u) through u^9, with no branch: exact to 1e-12 only where
+    |u| = |y - 1|/(y + 1) < ``LOG_SERIES_RADIUS``."""
+    u = (y - 1.0) / (y + 1.0)
+    u2 = u * u
+    return 2.0 * u * (1.0 + u2 * (1.0 / 3.0 + u2 * (0.2 + u2 * (1.0 / 7.0 + u2 * (1.0 / 9.0)))))
 
 
 @njit(cache=True)
@@ -156,7 +200,22 @@ def consolidation_stress(volume, volume_crit, kappa):
     """
     if volume >= volume_crit:
         return 0.0
-    return kappa * log_ratio(volume / volume_crit)
+    return consolidation_stress_at_ratio(volume / volume_crit, kappa)
+
+
+@njit(cache=True)
+def consolidation_stress_at_ratio(volume_ratio, kappa):
+    """Eq. 3.23 as a function of y = V/V_crit: κ ln y below 1, else 0 (for a caller that holds 1/V_crit)."""
+    if volume_ratio >= 1.0:
+        return 0.0
+    return kappa * log_ratio(volume_ratio)
+
+
+@njit(cache=True, inline="always")
+def consolidation_stress_near_critical(volume_ratio, kappa):
+    """:func:`consolidation_stress_at_ratio` with no branch to the library log, for a vectorised loop: equal to it
+    (to 1e-12) for y = V/V_crit above ``LOG_SERIES_LOWEST_RATIO``; below that, use it instead."""
+    return kappa * log_ratio_series(volume_ratio) if volume_ratio < 1.0 else 0.0
 
 
 @njit(cache=True)

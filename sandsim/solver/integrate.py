@@ -20,6 +20,7 @@ import numpy as np
 
 from ..input_checks import check_bool, check_int, check_range
 from . import kernel as K
+from . import planar_slug
 
 
 class SolverError(RuntimeError):
@@ -74,6 +75,11 @@ class SolverSettings:
         (planar scenes): they have no stress to compute (the Bagnold stress of
         an expanding element in uniaxial strain is zero, Eq. 3.15, and it is
         below ρ̄_crit); off only to measure the saving
+    planar_fast_path : run the planar slug (one granular body, elastic
+        consolidation, no artificial viscosity, a rigid wall) on the fused
+        loop of :mod:`sandsim.solver.planar_slug`, which gives the general
+        loop's numbers bit for bit in two passes per step instead of a dozen;
+        off only to measure the saving or to check that claim
     wall_time_limit : longest time loop [s] (wall clock, checked between
         slices of the run; :class:`SolverError` beyond it); a run estimated to
         need longer is refused before it starts
@@ -87,6 +93,7 @@ class SolverSettings:
     merge_dt: float = 0.0
     implicit_bagnold: bool = True
     skip_free_flight: bool = True
+    planar_fast_path: bool = True
     wall_time_limit: float = 3600.0
 
     def validate(self):
@@ -99,6 +106,7 @@ class SolverSettings:
         check_range("merge_dt", self.merge_dt, 0.0, 1.0, low_open=False)
         check_bool("implicit_bagnold", self.implicit_bagnold)
         check_bool("skip_free_flight", self.skip_free_flight)
+        check_bool("planar_fast_path", self.planar_fast_path)
         check_range("wall_time_limit", self.wall_time_limit, 0.0, WALL_TIME_LIMIT_MAX)
         return self
 
@@ -307,7 +315,9 @@ def _work_arrays(mesh):
     n_bodies = mesh.bodies.first_el.shape[0]
     return K.Work(v_star=np.zeros(n_nodes), v_old=np.zeros(n_nodes), acc=np.zeros(n_nodes), tri_c=np.zeros(n_nodes),
                   tri_d=np.zeros(n_nodes), contact_v_old=np.zeros(2 * max(n_bodies - 1, 1)), wall_v_old=np.zeros(1),
-                  gas_work_volume=np.zeros(max(n_nodes - n_bodies, 1)))
+                  gas_work_volume=np.zeros(max(n_nodes - n_bodies, 1)), coupling=np.zeros(n_nodes),
+                  inv_vol_crit=np.zeros(n_nodes), root_scale=np.zeros(n_nodes), root=np.zeros(n_nodes),
+                  g=np.zeros(n_nodes), free=np.zeros(n_nodes))
 
 
 def _check_status(problem, status, clock):
@@ -423,7 +433,8 @@ def run(problem, progress=None):
     the end; without one, :data:`default_progress`).  ``problem.mesh`` and ``problem.recorder`` hold the final state
     and the records; the statistics are a dict (status, time, n_steps,
     wall_time_s: the time loop only, compile_time_s, energy: the ledger,
-    n_elements_final, n_merges).
+    n_elements_final, n_merges, time_loop: ``"planar_slug"`` where the fast
+    path of :mod:`planar_slug` ran, else ``"general"``).
     """
     check_budget(problem)
     if progress is None:
@@ -441,7 +452,8 @@ def run(problem, progress=None):
         return (mesh.materials, mesh.nodes, mesh.elements, mesh.bodies, recorder.gauges(), recorder.records(), work,
                 settings, clock, ledger)
 
-    compile_time = compile_kernel(kernel_arguments())
+    kernel = planar_slug.advance_planar_slug if planar_slug.applies(problem) else K.advance
+    compile_time = compile_kernel(kernel_arguments(), kernel)
     wall_limit = problem.settings.wall_time_limit
     loop_start = time.perf_counter()
     notice = run_notice
@@ -449,7 +461,7 @@ def run(problem, progress=None):
     while True:
         start = time.perf_counter()
         steps_before = clock[K.C_STEPS]
-        status = K.advance(*kernel_arguments())
+        status = kernel(*kernel_arguments())
         elapsed = time.perf_counter() - start
         if status == K.STATUS_SLICE:
             settings[K.S_SLICE_STEPS] = _next_slice(problem, clock[K.C_STEPS] - steps_before, elapsed, n_el)
@@ -490,6 +502,7 @@ def run(problem, progress=None):
         energy=ledger,
         n_elements_final=n_el_final,
         n_merges=int(clock[K.C_N_MERGES]),
+        time_loop="planar_slug" if kernel is not K.advance else "general",
     )
 
 

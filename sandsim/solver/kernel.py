@@ -283,7 +283,8 @@ Elements = namedtuple("Elements", [
     "energy", "p_gas",  # gas: specific internal energy, pressure without the p_a offset
     "sig_r", "sig_t",  # material stress, radial (axial) and hoop (lateral), tension positive
     "q",  # artificial viscosity (a pressure)
-    "sig_consolidation_r", "sig_consolidation_t",  # Drucker-Prager consolidation stress (App. B1)
+    "sig_consolidation_r", "sig_consolidation_t",  # Drucker-Prager consolidation stress (App. B1); the elastic
+    # one (Eq. 3.23) in the planar slug's fast path
     "sig_dynamic_r", "sig_dynamic_t",  # Bagnold dynamic stress (Eq. 3.21)
     "mu",  # secant Bagnold viscosity σ_r/ε̇_r for the implicit update
     "dt",  # stable step
@@ -303,8 +304,10 @@ Records = namedtuple("Records", ["wall", "wall_bins", "front_bins", "snap_t", "s
 """Wall record (``W_*``), wall impulse per bin, fronts per bin, and profile snapshots."""
 
 Work = namedtuple("Work", ["v_star", "v_old", "acc", "tri_c", "tri_d", "contact_v_old", "wall_v_old",
-                           "gas_work_volume"])
-"""Scratch arrays of one step (explicit predictor, old velocities, accelerations, Thomas sweep, gas work volumes)."""
+                           "gas_work_volume", "coupling", "inv_vol_crit", "root_scale", "root", "g", "free"])
+"""Scratch arrays of one step (explicit predictor, old velocities, accelerations, Thomas sweep, gas work volumes),
+and the planar slug's fast path's per-element state: viscous couplings μ/h, 1/V_crit, ρ̄_max/(ρ̄_init V0),
+the cube root (ρ̄_max/ρ̄)^{1/3} of the last step, g (Eq. 3.18) at the current volume and the free-flight flags."""
 
 
 # =============================================================================
@@ -1720,7 +1723,7 @@ def nan_guard(nodes, steps, n_nodes):
 # =============================================================================
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, error_model="numpy")
 def advance(materials, nodes, elements, bodies, gauges, records, work, settings, clock, ledger):
     """Advance the solution until a stop criterion, the time limit, a full buffer or the end of a slice.
 
@@ -1737,7 +1740,10 @@ def advance(materials, nodes, elements, bodies, gauges, records, work, settings,
     with reference counting every array taken out of a state structure in an
     inlined stage costs an atomic increment and decrement per use, which
     made an element-step about 17 times dearer than with the arrays passed
-    one by one.  Bins: bin k
+    one by one.  Division follows IEEE arithmetic (``error_model="numpy"``):
+    Python's zero-divisor check on every division cost about a quarter of an
+    element-step, and a zero divisor here can only come from a state the
+    status checks and the NaN guard already stop on.  Bins: bin k
     covers [k t_bin, (k+1) t_bin).  ``records.wall_bins[0, k]`` holds the wall
     impulse; ``gauges.bins[3 g + 0/1/2, k]`` hold ∫p_s dt, ∫p_d dt and the
     mass flux ∫ρ v dt through the gauge; ``records.front_bins[f, k]`` the

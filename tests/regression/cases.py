@@ -168,6 +168,23 @@ def run_case(name):
 RTOL = 1e-10
 """Tolerance: relative to the variable's largest finite |stored value|."""
 
+ROUND_OFF_VARIABLES = ("energy_balance_error", "momentum_balance_error", "structure_energy_balance_error")
+"""Balances that are round-off by construction (fractions of the initial energy or momentum, ~1e-12): their
+value is the round-off itself, so they are compared absolutely, to ``ROUND_OFF_ATOL``."""
+ROUND_OFF_ATOL = 1e-9
+
+CASE_RTOL = {"charge_wet": 1e-2}
+"""Cases whose numbers follow last-bit differences of the math library.  The wet shell merges elements: on
+two CPUs whose libm takes different code paths (pow, log) the same commit gave 5271 and 5263 steps, I_s 4.7e-6
+apart and traces up to 0.36 % apart; the case is compared to 1 % (and its step count to 1 %) so that it holds
+on any machine and still catches a change of the physics."""
+
+
+def tolerance(name):
+    """(rtol, step-count rtol) of case ``name``."""
+    rtol = CASE_RTOL.get(name, RTOL)
+    return rtol, (rtol if name in CASE_RTOL else 0.0)
+
 
 def compare(stored, new, rtol=RTOL):
     """Compare two guarded datasets; returns ``(rows, failures)``.
@@ -198,7 +215,8 @@ def compare(stored, new, rtol=RTOL):
                                  f"{dict(zip(new[name].dims, b.shape))} new")
             rows.append(row), failures.append(row)
             continue
-        if np.issubdtype(a.dtype, np.integer) or np.issubdtype(b.dtype, np.integer):
+        if (np.issubdtype(a.dtype, np.integer) or np.issubdtype(b.dtype, np.integer)) and not (
+                rtol > RTOL and name in ("attr_n_steps", "stats_n_steps")):
             diff = float(np.max(np.abs(a.astype(np.float64) - b.astype(np.float64)))) if a.size else 0.0
             scale = float(np.max(np.abs(a))) if a.size else 0.0
             rel = diff / scale if scale > 0 else diff
@@ -222,6 +240,12 @@ def compare(stored, new, rtol=RTOL):
             rows.append((name, 0.0, "no finite values"))
             continue
         diff = float(np.max(np.abs(a[fa] - b[fa])))
+        if name in ROUND_OFF_VARIABLES:
+            row = (name, diff, f"absolute (a round-off measure, to {ROUND_OFF_ATOL:g})")
+            rows.append(row)
+            if not diff <= ROUND_OFF_ATOL:
+                failures.append(row)
+            continue
         scale = float(np.max(np.abs(a[fa])))
         rel = diff / scale if scale > 0 else diff
         row = (name, rel, "" if scale > 0 else "absolute (stored all zero)")

@@ -173,20 +173,23 @@ ROUND_OFF_VARIABLES = ("energy_balance_error", "momentum_balance_error", "struct
 value is the round-off itself, so they are compared absolutely, to ``ROUND_OFF_ATOL``."""
 ROUND_OFF_ATOL = 1e-9
 
-CASE_RTOL = {"charge_wet": 1e-2}
-"""Cases whose numbers follow last-bit differences of the math library.  The wet shell merges elements: on
-two CPUs whose libm takes different code paths (pow, log) the same commit gave 5271 and 5263 steps, I_s 4.7e-6
-apart and traces up to 0.36 % apart; the case is compared to 1 % (and its step count to 1 %) so that it holds
-on any machine and still catches a change of the physics."""
+CASE_RTOL = {"charge_wet": (1e-2, 1e-6)}
+"""Cases whose numbers follow last-bit differences of the math library, (rtol, round-off atol).  The wet shell
+merges elements: on two CPUs whose libm takes different code paths (pow, log) the same commit gave 5271 and
+5263 steps, I_s 4.7e-6 apart, traces up to 0.36 % apart and energy balances 6.4e-9 apart; the case is compared
+to 1 % (its step count too, its balance to 1e-6) so that it holds on any machine and still catches a change of
+the physics."""
 
 
 def tolerance(name):
-    """(rtol, step-count rtol) of case ``name``."""
-    rtol = CASE_RTOL.get(name, RTOL)
-    return rtol, (rtol if name in CASE_RTOL else 0.0)
+    """(rtol, step-count rtol, round-off atol) of case ``name``."""
+    if name in CASE_RTOL:
+        rtol, atol = CASE_RTOL[name]
+        return rtol, rtol, atol
+    return RTOL, 0.0, ROUND_OFF_ATOL
 
 
-def compare(stored, new, rtol=RTOL):
+def compare(stored, new, rtol=RTOL, atol=ROUND_OFF_ATOL):
     """Compare two guarded datasets; returns ``(rows, failures)``.
 
     ``rows``: one ``(variable, max_rel_diff, note)`` per variable of either
@@ -241,9 +244,9 @@ def compare(stored, new, rtol=RTOL):
             continue
         diff = float(np.max(np.abs(a[fa] - b[fa])))
         if name in ROUND_OFF_VARIABLES:
-            row = (name, diff, f"absolute (a round-off measure, to {ROUND_OFF_ATOL:g})")
+            row = (name, diff, f"absolute (a round-off measure, to {atol:g})")
             rows.append(row)
-            if not diff <= ROUND_OFF_ATOL:
+            if not diff <= atol:
                 failures.append(row)
             continue
         scale = float(np.max(np.abs(a[fa])))

@@ -90,7 +90,8 @@ def check_case(name):
 
     stored = load_case(name)
     new = cases.run_case(name)
-    rows, failures = cases.compare(stored, new, cases.tolerance(name)[0])
+    rtol, _, atol = cases.tolerance(name)
+    rows, failures = cases.compare(stored, new, rtol, atol)
     return rows, failures, stored.attrs.get("generated_from_commit", "?")
 
 

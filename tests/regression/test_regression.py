@@ -14,7 +14,7 @@ shapes and dimensions the same, NaN and ±inf in the same places, and every
 integer variable equal: the step count ``attr_n_steps`` (``stats_n_steps``
 for Sod and Noh) exactly.  A case whose numbers follow last-bit differences
 of the math library between CPUs has its own tolerance
-(``cases.CASE_RTOL``: the wet shell, 1 %, step count 1 %).
+(``cases.CASE_RTOL``: the wet shell, 1 %, step count 1 %, balance 1e-6).
 
 The cases and the comparison are in ``cases.py``; ``generate.py`` writes the
 data (``--check`` prints the per-variable table without writing).
@@ -46,10 +46,10 @@ def test_matches_stored_outputs(name, stored):
     new = cases.run_case(name)
     steps = "stats_n_steps" if cases.CASES[name]["scene"] in ("sod", "noh") else "attr_n_steps"
     assert steps in reference and steps in new
-    rtol, step_rtol = cases.tolerance(name)
+    rtol, step_rtol, atol = cases.tolerance(name)
     assert abs(int(new[steps]) - int(reference[steps])) <= step_rtol * int(reference[steps]), \
         f"case {name}: {int(new[steps])} steps, stored {int(reference[steps])}"
-    rows, failures = cases.compare(reference, new, rtol)
+    rows, failures = cases.compare(reference, new, rtol, atol)
     assert not failures, _report(name, rows, failures)
 
 

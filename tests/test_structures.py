@@ -42,10 +42,17 @@ def test_free_plate_takes_the_plastic_share(m_plate):
 
 
 def test_free_plate_tends_to_the_rigid_wall():
-    rigid = float(_loose(sandsim.RigidTarget()).I_ratio)
-    gaps = [abs(float(_loose(sandsim.FreePlate(m)).I_struct_ratio) / rigid - 1.0) for m in (8.0, 80.0, 800.0, 8000.0)]
+    """I_struct of ever heavier free plates approaches the rigid wall's I_t as m/(m + m_p) (1e-3 at 8000 kg m-2).
+
+    On the wide e = 0.9 front: the e = 0.01 front on 60 elements rattles, and round-off alone (a 1e-13 change
+    of the CFL number) moves its I_t by up to 1 %, more than the gap measured here.
+    """
+    wide = dict(e=0.9)
+    rigid = float(_loose(sandsim.RigidTarget(), **wide).I_ratio)
+    gaps = [abs(float(_loose(sandsim.FreePlate(m), **wide).I_struct_ratio) / rigid - 1.0)
+            for m in (8.0, 80.0, 800.0, 8000.0)]
     assert all(a > b for a, b in zip(gaps[:-1], gaps[1:])), gaps
-    assert gaps[-1] < 0.005  # m/(m + m_p) = 1e-3 at 8000 kg m-2
+    assert gaps[-1] < 0.002  # measured 1.04e-3
 
 
 @pytest.mark.parametrize("sand", [dict(rho_init=0.1, e=0.9), dict(rho_init=0.6, e=0.01)])

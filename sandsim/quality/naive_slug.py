@@ -172,14 +172,15 @@ SPEED_CASES = tuple((r, e, v) for r in (0.1, 0.6) for e in (0.9, 0.01) for v in 
 """The twelve section 4 cases (ρ̄_init, e, v0)."""
 
 
-def compare(cases=SPEED_CASES, levels=(30, 60, 120, 240), tolerance=2e-3, log=print):
+def compare(cases=SPEED_CASES, levels=(30, 60, 120, 240, 480), tolerance=2e-3, log=print):
     """The kernel (``sandsim.run_slug`` at its default CFL) and the explicit loop on the same mesh ladder.
 
     The reference of each case is the explicit loop's finest level, extrapolated (Richardson, from the three
     finest levels, when they converge monotonically).  Per solver, the cost of ``tolerance`` is the solver
     time of the cheapest level whose |I_t/I_0 - reference| / reference is within it.  Returns one dict per
-    case with both ladders and ``speedup`` = explicit cost / kernel cost at the tolerance (NaN if either
-    never gets there).
+    case with both ladders and ``speedup`` = explicit cost / kernel cost at the tolerance; where only the
+    kernel gets there, ``speedup`` is the lower bound explicit finest-level time / kernel cost and
+    ``bound`` is True; NaN where the kernel does not get there.
     """
     from .. import run_slug
 
@@ -200,13 +201,31 @@ def compare(cases=SPEED_CASES, levels=(30, 60, 120, 240), tolerance=2e-3, log=pr
 
         (t_naive, n_naive), (t_kernel, n_kernel) = (_cost_at(ladder, levels, reference, tolerance)
                                                     for ladder in (naive, kernel))
+        bound = bool(n_kernel and not n_naive)
+        if n_naive and n_kernel:
+            speedup = t_naive / t_kernel
+        elif bound:
+            speedup = naive[-1]["wall_time_s"] / t_kernel
+        else:
+            speedup = float("nan")
         row = dict(case=(rho_init, e, v0), reference=reference, naive=naive, kernel=kernel,
                    naive_cost_s=t_naive, naive_n=n_naive, kernel_cost_s=t_kernel, kernel_n=n_kernel,
-                   speedup=t_naive / t_kernel if n_naive and n_kernel else float("nan"))
+                   speedup=speedup, bound=bound)
         rows.append(row)
         if log is not None:
             log(f"rho_init={rho_init:g} e={e:g} v0={v0:g}: reference I_t/I_0 {reference:.6f}; within "
                 f"{tolerance:.1%}: explicit loop {n_naive} el. {t_naive:.4f} s, kernel {n_kernel} el. "
-                f"{t_kernel:.4f} s, ratio {row['speedup']:.2f}; kernel at 240: "
+                f"{t_kernel:.4f} s, ratio {'>' if bound else ''}{speedup:.2f}; kernel at {levels[-1]}: "
                 f"{kernel[-1]['I_ratio'] / reference - 1.0:+.2e}")
+    if log is not None:
+        log(f"median ratio over the cases where the kernel gets within {tolerance:.1%}: {median_speedup(rows):.2f}")
     return rows
+
+
+def median_speedup(rows):
+    """The median ``speedup`` over the rows where it is defined (lower bounds counted at their value)."""
+    values = sorted(r["speedup"] for r in rows if r["speedup"] == r["speedup"])
+    if not values:
+        return float("nan")
+    mid = len(values) // 2
+    return values[mid] if len(values) % 2 else 0.5 * (values[mid - 1] + values[mid])

@@ -1,9 +1,8 @@
 """Every keyword of the public entry points is checked by type and range before any work (ValueError naming it)."""
 
-import time
-
 import numpy as np
 import pytest
+from conftest import no_time_loop
 
 import sandsim
 from sandsim.input_checks import check_bool, check_numbers, check_viscosity
@@ -12,10 +11,8 @@ from sandsim.solver.mesh import ArtificialViscosity
 
 
 def _refused(call, *needles):
-    start = time.perf_counter()
-    with pytest.raises(ValueError) as info:
+    with no_time_loop(), pytest.raises(ValueError) as info:
         call()
-    assert time.perf_counter() - start < 0.5, "the check must come before any work"
     message = str(info.value)
     for needle in needles:
         assert needle in message, message

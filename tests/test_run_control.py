@@ -9,6 +9,7 @@ import time
 
 import numpy as np
 import pytest
+from conftest import no_time_loop
 
 import sandsim
 from sandsim.scenes import charge, slug
@@ -116,11 +117,9 @@ def test_wall_time_limit_through_settings():
 
 
 def test_slow_slug_is_refused_before_it_runs():
-    """v0 = 1 mm/s needs ~2e9 steps: refused in well under a second, naming v0 and the estimate."""
-    start = time.perf_counter()
-    with pytest.raises(ValueError, match=r"v0=0.001 .*estimated 2.\d+e\+09 steps.*max_steps=50000000"):
+    """v0 = 1 mm/s needs ~2e9 steps: refused before its time loop, naming v0 and the estimate."""
+    with no_time_loop(), pytest.raises(ValueError, match=r"v0=0.001 .*estimated 2.\d+e\+09 steps.*max_steps=50000000"):
         sandsim.run_slug(v0=1e-3)
-    assert time.perf_counter() - start < 0.5
 
 
 def test_run_longer_than_the_wall_limit_is_refused():
@@ -129,12 +128,11 @@ def test_run_longer_than_the_wall_limit_is_refused():
         slug.build_slug(v0=1.0, wall_time_limit=1.0)
 
 
-def test_huge_bare_standoff_is_refused_in_milliseconds():
-    """A 10 km stand-off would need ~29 million air elements (118 GiB): refused before allocating."""
-    start = time.perf_counter()
-    with pytest.raises(ValueError, match=r"standoffs=\[10000\].*209098[0-9]{2} air elements.*GiB of memory"):
+def test_huge_bare_standoff_is_refused_before_it_runs():
+    """A 10 km stand-off would need ~29 million air elements (118 GiB): refused before allocating or running."""
+    with no_time_loop(), pytest.raises(ValueError,
+                                       match=r"standoffs=\[10000\].*209098[0-9]{2} air elements.*GiB of memory"):
         sandsim.run_charge("bare", standoffs=[1e4])
-    assert time.perf_counter() - start < 0.1
 
 
 def test_unreachable_gauge_is_refused():

@@ -1740,10 +1740,11 @@ def advance(materials, nodes, elements, bodies, gauges, records, work, settings,
     with reference counting every array taken out of a state structure in an
     inlined stage costs an atomic increment and decrement per use, which
     made an element-step about 17 times dearer than with the arrays passed
-    one by one.  Division follows IEEE arithmetic (``error_model="numpy"``):
-    Python's zero-divisor check on every division cost about a quarter of an
-    element-step, and a zero divisor here can only come from a state the
-    status checks and the NaN guard already stop on.  Bins: bin k
+    one by one.  Division follows IEEE arithmetic (``error_model="numpy"``),
+    as in the planar slug's loop, where Python's zero-divisor check on every
+    division cost a quarter of an element-step (here it made no measurable
+    difference); a zero divisor can only come from a state the status checks
+    and the NaN guard already stop on.  Bins: bin k
     covers [k t_bin, (k+1) t_bin).  ``records.wall_bins[0, k]`` holds the wall
     impulse; ``gauges.bins[3 g + 0/1/2, k]`` hold ∫p_s dt, ∫p_d dt and the
     mass flux ∫ρ v dt through the gauge; ``records.front_bins[f, k]`` the

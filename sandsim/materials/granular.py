@@ -198,8 +198,6 @@ def consolidation_stress(volume, volume_crit, kappa):
 
     σ^c = κ [ε_m - ln(ρ̄_init/ρ̄_crit)] = κ ln(V/V_crit) for V < V_crit, else 0.
     """
-    if volume >= volume_crit:
-        return 0.0
     return consolidation_stress_at_ratio(volume / volume_crit, kappa)
 
 

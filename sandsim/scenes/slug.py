@@ -769,7 +769,7 @@ def _slug_attrs(problem, stats):
         dt_growth=settings.dt_growth, volume_limit=settings.volume_limit, viscosity_linear=viscosity.linear,
         viscosity_quadratic=viscosity.quadratic, t_bin=scene["t_bin"], n_steps=stats["n_steps"],
         wall_time_s=stats["wall_time_s"], compile_time_s=stats["compile_time_s"], sandsim_version=__version__,
-        t_end=stats["time"], time_loop=stats.get("time_loop", "general"),
+        t_end=stats["time"], time_loop=stats["time_loop"],
     )
     if sand.consolidation == "drucker_prager":
         attrs.update(youngs_modulus=sand.youngs_modulus, poisson_ratio=sand.poisson_ratio,

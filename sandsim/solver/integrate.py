@@ -78,8 +78,9 @@ class SolverSettings:
     planar_fast_path : run the planar slug (one granular body, elastic
         consolidation, no artificial viscosity, a rigid wall) on the fused
         loop of :mod:`sandsim.solver.planar_slug`, which gives the general
-        loop's numbers bit for bit in two passes per step instead of a dozen;
-        off only to measure the saving or to check that claim
+        loop's numbers to rounding (two sweeps and one vectorised element
+        loop per step instead of a dozen passes); off only to measure the
+        saving or to check that claim
     wall_time_limit : longest time loop [s] (wall clock, checked between
         slices of the run; :class:`SolverError` beyond it); a run estimated to
         need longer is refused before it starts

@@ -66,8 +66,7 @@ def applies(problem):
             or row[K.M_Q_QUADRATIC] != 0.0):
         return False
     n_el = mesh.n_elements
-    wall = problem.recorder.wall_init
-    if problem.wall_node != n_el or (wall is not None and len(wall) and wall.get(K.W_TARGET, -1.0) > 0.0):
+    if problem.wall_node != n_el or problem.recorder.wall_init.get(K.W_TARGET, -1.0) > 0.0:
         return False
     if problem.recorder.gauge_r.size or np.any(mesh.nodes.fixed[: n_el + 1]):
         return False

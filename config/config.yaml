@@ -10,10 +10,10 @@ slug:
   e: [0.01, 0.5, 0.9]
   v0: [100, 200, 300, 400, 500, 600, 700, 800, 900, 1000]
   mass_per_area: 8.0      # kg m-2
-  n_elements: null         # null: the library default (240, more where the front is thinner); the paper used 120
+  n_elements: null         # null: the library default (480, more where the front is thinner); the paper used 120
   chunk_size: 10          # grid points per simulation job
   solver:
-    cfl: 0.25              # the slug scene's default
+    cfl: 0.5               # the slug scene's default (sandsim.scenes.slug.DEFAULT_CFL)
     dt_growth: 1.02
     volume_limit: 0.2
     wall_time_limit: 3600  # s per run; changes no result (not recorded, reruns nothing)

@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sandsim.scenes import slug as slug_scene
+
 yaml = pytest.importorskip("yaml")
 
 REPO = Path(__file__).resolve().parents[1]
@@ -282,7 +284,8 @@ def test_small_study_runs_then_reruns_only_what_changed(tmp_path):
 
     with xr.open_dataset(out / "slug.nc") as ds:
         study.check_dataset(ds, dict(rho_init=1, e=1, v0=2, time=None, profile=None), finite=["I_ratio", "p_target"])
-        assert ds.attrs["n_elements"] == 16 and ds.attrs["solver_cfl"] == 0.25  # the schema default
+        # the schema default is the slug scene's own
+        assert ds.attrs["n_elements"] == 16 and ds.attrs["solver_cfl"] == slug_scene.DEFAULT_CFL
         assert len(ds.attrs["config_hash"]) == 64
 
     # a second invocation does nothing

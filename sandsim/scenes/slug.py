@@ -402,14 +402,14 @@ def build_slug(
     e : coefficient of restitution, in (0, 1]
     v0 : impact speed [m s-1], > 0
     mass_per_area : slug mass per unit area m [kg m-2] (paper: 8)
-    n_elements : number of elements (default :func:`default_n_elements`: 240, more where the steady
+    n_elements : number of elements (default :func:`default_n_elements`: 480, more where the steady
         densification front is thinner than ``FRONT_ELEMENTS`` elements, e.g. 521 at e = 0.01;
         the paper used ≈120, ``PAPER_N_ELEMENTS``)
     sand : a :class:`SandParameters` preset; ``sand_overrides`` (e.g. ``kappa=...``,
         ``diameter=...``, ``rho_crit=...``) replace single fields
     viscosity : :class:`ArtificialViscosity` (off in the paper's slug)
     settings : :class:`SolverSettings` (default: the generic settings with CFL
-        ``DEFAULT_CFL`` = 0.25); ``cfl`` overrides its CFL number
+        ``DEFAULT_CFL`` = 0.5); ``cfl`` overrides its CFL number
     t_bin : output interval [s] (default: 1/1500 of the estimated pulse)
     record_profiles : record velocity/density snapshots (Figs. 7-9)
     stop : ``"scene"`` (default) ends the run when the slug has left the target

@@ -53,7 +53,7 @@ properties:
       n_elements:
         description: >
           Number of elements in the slug, in [2, 30000); null keeps the library default per grid
-          point (sandsim.scenes.slug.default_n_elements: 240, chosen by the work-precision study
+          point (sandsim.scenes.slug.default_n_elements: 480, chosen by the work-precision study
           for 1 % accuracy, or enough for two elements across the steady densification front where
           it is thinner, 521 at e = 0.01, at most 960; the paper used 120). The library accepts up
           to 10^6, but the cost of a run grows about as the square of the count (more elements,
@@ -78,12 +78,13 @@ properties:
         properties:
           cfl:
             description: >
-              Safety factor on the stable time step, in (0, 1] (default 0.25, the slug scene's
-              default: p_peak needs it at 240 elements).
+              Safety factor on the stable time step, in (0, 1] (default 0.5, the slug scene's
+              default, sandsim.scenes.slug.DEFAULT_CFL, chosen with its 480 elements by the
+              work-precision study).
             type: number
             exclusiveMinimum: 0
             maximum: 1
-            default: 0.25
+            default: 0.5
           dt_growth:
             description: Largest ratio of one time step to the previous one, in (1, 10].
             type: number

@@ -116,18 +116,48 @@ def test_contract(runs):
     assert "r_trailing" in runs["dry"] and "r_leading" in runs["wet"]
 
 
-def test_default_meshes_are_the_work_precision_choice(runs):
-    """The defaults are DEFAULT_MESH (the work-precision study's choice): dry 100 + 800, wet 100 + 600,
-    bare 400 gas + 0.55 mm air; the paper's mesh stays one argument away."""
+def test_default_meshes_are_the_scene_defaults(runs):
+    """The runs use DEFAULT_MESH (elements, merge floor, viscosity); the paper's mesh stays one argument away.
+    The bare charge's air is 0.55 mm wide to just past the farthest gauge, then grows."""
     for shell, ds in runs.items():
         mesh = DEFAULT_MESH[shell]
         assert ds.attrs["n_elements_gas"] == mesh.n_elements_gas
+        assert ds.attrs["n_elements_sand"] == mesh.n_elements_sand
         assert ds.attrs["merge_dt"] == pytest.approx(mesh.merge_dt)
-    assert runs["dry"].attrs["n_elements_sand"] == 800 and runs["wet"].attrs["n_elements_sand"] == 600
-    assert runs["bare"].attrs["n_elements_gas"] == 400 and runs["bare"].attrs["n_elements_sand"] == 0
+        assert ds.attrs["viscosity_sand_linear"] == mesh.sand_viscosity.linear
+        assert ds.attrs["viscosity_gas_quadratic"] == mesh.gas_viscosity.quadratic
     r_far = runs["bare"].gauge_radius.values.max()
     uniform = (1.15 * r_far - 0.0408) / 0.55e-3  # 0.55 mm to just past the farthest gauge
     assert uniform < runs["bare"].attrs["n_elements_air"] < uniform + 300  # then the growing elements
+    paper = sandsim.build_charge(shell="dry", n_elements_gas=100, n_elements_sand=400)
+    assert paper.mesh.n_elements == 500
+
+
+LADDER_STANDOFFS = (0.1, 0.2, 0.3, 0.5, 0.7, 0.9)
+
+
+@pytest.mark.parametrize("shell", ["dry", "wet"])
+def test_shell_defaults_against_the_converged_ladder(shell):
+    """The dry and wet shells at their default settings: t_a, I_s and peak p_d within 1 % of the Richardson
+    estimate of a ladder refined past them at all six stand-offs (100 + 400, 200 + 800, 400 + 1600 elements,
+    merge floors 2e-8, 1e-8, 5e-9 s, viscosity (0.2, 2.0): ``tests/data/<shell>_ladder_reference.json``,
+    written by ``python -m sandsim.quality.shell_reference``).
+
+    One exception, pinned: the dry shell's peak p_d at 0.1 m, which the ladder itself does not converge (its
+    finest level is more than 5 % from the estimate: the thin compacted sheet that sweeps the nearest station
+    thins with the mesh); the default stays below the finest level there.
+    """
+    ref = json.loads((Path(__file__).parent / "data" / f"{shell}_ladder_reference.json").read_text())
+    assert ref["standoffs"] == list(LADDER_STANDOFFS)
+    ds = sandsim.run_charge(shell=shell, standoffs=LADDER_STANDOFFS, n_snapshots=0)
+    for name in ("t_arrival", "I_s", "p_d_peak"):
+        estimate = np.asarray(ref[name]["estimate"])
+        error = ds[name].values / estimate - 1.0
+        if shell == "dry" and name == "p_d_peak":
+            assert abs(ref[name]["finest_minus_estimate_rel"][0]) > 0.05
+            assert ds[name].values[0] < ref["levels"][-1][name][0]
+            error = error[1:]
+        assert np.all(np.abs(error) < 0.01), (name, error)
 
 
 @pytest.mark.parametrize(
@@ -154,7 +184,7 @@ def test_gauges_pass_exactly_the_shell_mass(runs, shell):
 def test_mesh_convergence(runs, shell):
     """t_a, I_s and peak p_d change < 2 % between the default mesh and twice the elements.
 
-    Except the dry shell's true peak p_d at 0.1 m, which is not converged at the default mesh (190 MPa, 214 MPa
+    Except the dry shell's true peak p_d at 0.1 m, which is not converged at the default mesh (164 MPa, 175 MPa
     with twice the elements): there the thin, compacted sheet sweeps the station within a few steps and the
     per-step sample of rho_c v^2 grows as its elements thin. The test pins that this stays the only exception.
     """

@@ -26,7 +26,11 @@ STANDOFFS = (0.5, 0.7, 0.9)
 SAND_MESHES = (400, 800, 1600)
 GAS_MESHES = (100, 200)
 MERGE_SCALES = (1.0, 0.25)
-"""Merge floors as factors on the library's (``DEFAULT_MESH["dry"].merge_dt`` divided by the refinement)."""
+"""Merge floors as factors on the study's base floor (:data:`BASE_MERGE_DT` divided by the refinement)."""
+BASE_MESH = (100, 800)
+BASE_MERGE_DT = 1.75e-8
+"""The study's base: (gas, sand) elements and merge floor [s], with the documented viscosity (0.2, 2.0)
+throughout (the dry shell's former library default; the study is its own, whatever the defaults)."""
 DENSITY_FLOOR = 1e-2
 """Bins whose ρv² is below this fraction of the gauge's largest are left out of the density estimate (0/0)."""
 
@@ -54,14 +58,14 @@ def _gauge_split(time, p_s, p_d, mass_flux, t_arr, t_dep, rho_solid):
 
 def run_one(n_sand, n_gas, merge_scale, standoffs=STANDOFFS):
     """One dry run; a dict of per-gauge arrays and run numbers."""
-    from ..scenes.charge import DEFAULT_MESH, assemble_charge, build_charge
+    from ..scenes.charge import CHARGE_GAS_VISCOSITY, CHARGE_SAND_VISCOSITY, assemble_charge, build_charge
     from ..solver.integrate import SolverSettings, run
 
-    default = DEFAULT_MESH["dry"]
-    refinement = max(n_gas / default.n_elements_gas, n_sand / default.n_elements_sand)
-    merge_dt = merge_scale * default.merge_dt / refinement
+    refinement = max(n_gas / BASE_MESH[0], n_sand / BASE_MESH[1])
+    merge_dt = merge_scale * BASE_MERGE_DT / refinement
     problem = build_charge("dry", standoffs=standoffs, n_elements_gas=n_gas, n_elements_sand=n_sand,
-                           settings=SolverSettings(merge_dt=merge_dt), n_snapshots=0)
+                           settings=SolverSettings(merge_dt=merge_dt), n_snapshots=0,
+                           gas_viscosity=CHARGE_GAS_VISCOSITY, sand_viscosity=CHARGE_SAND_VISCOSITY)
     start = _time.perf_counter()
     stats = run(problem)
     wall = _time.perf_counter() - start

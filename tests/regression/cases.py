@@ -53,8 +53,10 @@ CASES = {
                                                   viscosity=dict(linear=0.2, quadratic=2.0))),
     "charge_bare": dict(scene="charge", kwargs=dict(shell="bare", standoffs=[0.1, 0.3], n_elements_gas=30,
                                                    n_elements_air=120, n_snapshots=200, t_end=BARE_T_END)),
+    # the merge floor and viscosity the stored data were made with (the dry defaults have since moved)
     "charge_dry": dict(scene="charge", kwargs=dict(shell="dry", standoffs=[0.05, 0.1], n_elements_gas=20,
-                                                  n_elements_sand=40, n_snapshots=200, t_end=SAND_T_END)),
+                                                  n_elements_sand=40, n_snapshots=200, t_end=SAND_T_END,
+                                                  merge_dt=8.75e-8, viscosity=dict(linear=0.2, quadratic=2.0))),
     "charge_wet": dict(scene="charge", kwargs=dict(shell="wet", standoffs=[0.05, 0.1], n_elements_gas=20,
                                                   n_elements_sand=40, n_snapshots=200, t_end=SAND_T_END)),
     "sod": dict(scene="sod", kwargs=dict(n_elements=100)),
@@ -153,6 +155,10 @@ def run_case(name):
         return _guarded(sandsim.run_slug(**kw))
     if scene == "charge":
         t_end = kw.pop("t_end")
+        if "merge_dt" in kw:
+            kw["settings"] = sandsim.SolverSettings(merge_dt=kw.pop("merge_dt"))
+        if "viscosity" in kw:
+            kw["gas_viscosity"] = kw["sand_viscosity"] = sandsim.ArtificialViscosity(**kw.pop("viscosity"))
         return _guarded(run_charge_to(t_end, **kw))
     if scene == "sod":
         return _gas_dataset(gas_verification.run_sod(**kw))

@@ -148,7 +148,7 @@ properties:
       n_elements_gas:
         description: >
           Elements in the detonation products; null keeps the scene default per shell
-          (sandsim.scenes.charge.DEFAULT_MESH: dry/wet 100, bare 400; the paper used 100);
+          (sandsim.scenes.charge.DEFAULT_MESH: dry 25, wet 100, bare 400; the paper used 100);
           in [2, 100000], the library's range.
         type: [integer, "null"]
         minimum: 2
@@ -156,8 +156,8 @@ properties:
         default: null
       n_elements_sand:
         description: >
-          Elements in the sand shell; null keeps the scene default (dry 800, wet 600, chosen by the
-          work-precision study for 1 % accuracy; the paper used 400); in [2, 100000], the library's range.
+          Elements in the sand shell; null keeps the scene default (dry 400, wet 600, chosen for
+          1 % accuracy; the paper used 400); in [2, 100000], the library's range.
         type: [integer, "null"]
         minimum: 2
         maximum: 100000

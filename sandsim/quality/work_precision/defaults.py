@@ -224,10 +224,12 @@ def choose_defaults(ds, tolerance=None):
 
 
 LIBRARY_DEFAULTS = "library_defaults"
-SAND_CANDIDATES = tuple((n, m) for n in (600, 800) for m in (2e-8, 1.5e-8, 1e-8))
-"""(n_elements_sand, merge_dt [s]) tried for the dry and wet shells with the paper's
-100 gas elements: the study shows the shells' errors come from the sand mesh
-(t_a, peak p_d) and the merge floor, not from the gas."""
+SAND_CANDIDATES = tuple((100, n, m, None) for n in (600, 800) for m in (2e-8, 1.5e-8, 1e-8)) + tuple(
+    (n_gas, n, m, (0.1, 1.0)) for n_gas, n, m in ((25, 200, 8e-8), (25, 300, 5e-8), (25, 400, 4e-8), (50, 400, 4e-8)))
+"""(n_elements_gas, n_elements_sand, merge_dt [s], viscosity or None for the library's) tried for
+the dry and wet shells: the paper's 100 gas elements with finer sand meshes and floors (the
+shells' errors come from the sand mesh and the merge floor, not from the gas), and coarse
+meshes with the halved viscosity (0.1, 1.0), which thins the dry shell's compaction front."""
 BARE_CANDIDATES = ((200, 1.0e-3), (300, 1.0e-3), (400, 1.0e-3), (300, 0.7e-3), (400, 0.7e-3))
 """(n_elements_gas, air spacing [m]) tried for the bare charge: its i_so error
 comes from the TNT mesh (100 gas elements: 2.4 % at any air spacing).  The
@@ -246,7 +248,7 @@ def default_candidates(family, quick=False):
     lib = [(LIBRARY_DEFAULTS, "library defaults", {})]
     if quick or family.kind != "charge":
         return lib
-    from ...scenes.charge import DEFAULT_MESH, PAPER_N_ELEMENTS_GAS
+    from ...scenes.charge import CHARGE_SAND_VISCOSITY, DEFAULT_MESH
 
     shell = family.params["shell"]
     out = list(lib)
@@ -259,15 +261,20 @@ def default_candidates(family, quick=False):
                         f"({n_air} elements), the library's merge rule",
                         dict(n_elements_gas=n_gas, n_elements_air=n_air)))
     else:
+        from ...scenes.charge import ArtificialViscosity
+
         lib_mesh = DEFAULT_MESH[shell]
-        for n_sand, merge in SAND_CANDIDATES:
-            if (n_sand, PAPER_N_ELEMENTS_GAS) == (lib_mesh.n_elements_sand, lib_mesh.n_elements_gas) and math.isclose(
-                    merge, lib_mesh.merge_dt):
+        lib_visc = (lib_mesh.sand_viscosity.linear, lib_mesh.sand_viscosity.quadratic)
+        for n_gas, n_sand, merge, visc in SAND_CANDIDATES:
+            visc = visc or (CHARGE_SAND_VISCOSITY.linear, CHARGE_SAND_VISCOSITY.quadratic)
+            if ((n_gas, n_sand) == (lib_mesh.n_elements_gas, lib_mesh.n_elements_sand)
+                    and math.isclose(merge, lib_mesh.merge_dt) and visc == lib_visc):
                 continue  # the library defaults themselves
-            out.append((f"{shell}_gas{PAPER_N_ELEMENTS_GAS}_sand{n_sand}_merge{merge:g}",
-                        f"{PAPER_N_ELEMENTS_GAS} gas + {n_sand} sand, merge_dt {merge:g} s",
-                        dict(n_elements_gas=PAPER_N_ELEMENTS_GAS, n_elements_sand=n_sand,
-                             settings=SolverSettings(merge_dt=merge))))
+            viscosity = ArtificialViscosity(*visc)
+            out.append((f"{shell}_gas{n_gas}_sand{n_sand}_merge{merge:g}_q{visc[0]:g}_{visc[1]:g}",
+                        f"{n_gas} gas + {n_sand} sand, merge_dt {merge:g} s, viscosity ({visc[0]:g}, {visc[1]:g})",
+                        dict(n_elements_gas=n_gas, n_elements_sand=n_sand, settings=SolverSettings(merge_dt=merge),
+                             gas_viscosity=viscosity, sand_viscosity=viscosity)))
     return out
 
 

@@ -297,12 +297,12 @@ def test_small_study_runs_then_reruns_only_what_changed(tmp_path):
     bigger = small_config(v0=[200, 300, 400])
     proc = snakemake(tmp_path, bigger, "-n", "--quiet", "rules")
     assert job_counts(proc)["simulate_slug"] == 1
-    snakemake(tmp_path, bigger)
+    snakemake(tmp_path, bigger, "results/slug.nc")  # the figures and report are checked above
     assert (cell / "v0~300.nc").is_file() and first_chunk.stat().st_mtime_ns == mtime
     with xr.open_dataset(out / "slug.nc") as ds:
         assert list(ds["v0"].values) == [200.0, 300.0, 400.0]
         assert bool((ds["I_ratio"] > 0.9).all())
-    proc = snakemake(tmp_path, bigger)
+    proc = snakemake(tmp_path, bigger, "results/slug.nc")
     assert "Nothing to be done" in proc.stdout + proc.stderr
 
     # a solver setting is a parameter of every chunk: both rerun, nothing new appears
@@ -318,13 +318,15 @@ def test_small_study_runs_then_reruns_only_what_changed(tmp_path):
 # ---------------------------------------------------------------------------
 
 CHUNK = Path("results/slug/chunks/rho_init~0.1/e~0.9/v0~200_400.nc")
+SLUG_NC = "results/slug.nc"
+"""The target of the staleness tests: the figures and the report are not what they check."""
 
 
 @pytest.fixture(scope="module")
 def small_study(tmp_path_factory):
     """The small study, run once; tests work on copies."""
     work = tmp_path_factory.mktemp("small-study")
-    snakemake(work, small_config())
+    snakemake(work, small_config(), SLUG_NC)
     return work
 
 
@@ -356,12 +358,12 @@ def test_changed_mesh_and_new_v0_reach_slug_nc_without_metadata(small_study, tmp
     # a finer mesh: the chunk and slug.nc are marked for rerun, naming the key
     forget_metadata(work)
     finer = small_config(n_elements=20)
-    proc = snakemake(work, finer, "-n", *triggers)
+    proc = snakemake(work, finer, SLUG_NC, "-n", *triggers)
     text = proc.stdout + proc.stderr
     assert f"sandsim: {CHUNK} records other inputs than the config asks for: n_elements: file 16, config 20" in text
     assert "sandsim: results/slug.nc records other inputs" in text
     assert job_counts(proc)["simulate_slug"] == 1 and job_counts(proc)["collect_slug"] == 1
-    snakemake(work, finer, *triggers)
+    snakemake(work, finer, SLUG_NC, *triggers)
     inputs, ds = recorded(out / "slug.nc")
     assert inputs["n_elements"] == 20 and ds.attrs["n_elements"] == 20 and ds.sizes["element"] == 20
     assert recorded(work / CHUNK)[0]["n_elements"] == 20
@@ -369,9 +371,9 @@ def test_changed_mesh_and_new_v0_reach_slug_nc_without_metadata(small_study, tmp
     # one more v0: only its chunk is computed, and the point is in slug.nc
     forget_metadata(work)
     bigger = small_config(n_elements=20, v0=[200, 300, 400])
-    proc = snakemake(work, bigger, "-n", *triggers)
+    proc = snakemake(work, bigger, SLUG_NC, "-n", *triggers)
     assert job_counts(proc)["simulate_slug"] == 1
-    snakemake(work, bigger, *triggers)
+    snakemake(work, bigger, SLUG_NC, *triggers)
     inputs, ds = recorded(out / "slug.nc")
     assert list(ds["v0"].values) == [200.0, 300.0, 400.0] and inputs["grid"]["v0"] == [200.0, 300.0, 400.0]
     assert bool(np.isfinite(ds["I_ratio"]).all())
@@ -379,7 +381,7 @@ def test_changed_mesh_and_new_v0_reach_slug_nc_without_metadata(small_study, tmp
 
     # and then nothing is stale, with or without metadata
     for _ in range(2):
-        proc = snakemake(work, bigger, *triggers)
+        proc = snakemake(work, bigger, SLUG_NC, *triggers)
         text = proc.stdout + proc.stderr
         assert "Nothing to be done" in text and "sandsim:" not in text
         forget_metadata(work)
@@ -390,14 +392,14 @@ def test_truncated_chunk_and_slug_nc_are_regenerated(small_study, tmp_path):
     work = copy_of(small_study, tmp_path)
     for path in (work / CHUNK, work / "results" / "slug.nc"):
         path.write_bytes(path.read_bytes()[:2000])
-    proc = snakemake(work, small_config(), "--rerun-triggers", "mtime")
+    proc = snakemake(work, small_config(), SLUG_NC, "--rerun-triggers", "mtime")
     text = proc.stdout + proc.stderr
     assert f"sandsim: {CHUNK} cannot be read (OSError" in text
     assert "sandsim: results/slug.nc cannot be read" in text
     inputs, ds = recorded(work / "results" / "slug.nc")
     assert list(ds["v0"].values) == [200.0, 400.0] and inputs["n_elements"] == 16
     assert recorded(work / CHUNK)[0]["v0"] == [200.0, 400.0]
-    proc = snakemake(work, small_config())
+    proc = snakemake(work, small_config(), SLUG_NC)
     assert "Nothing to be done" in proc.stdout + proc.stderr
 
 
@@ -405,7 +407,7 @@ def test_truncated_chunk_and_slug_nc_are_regenerated(small_study, tmp_path):
 def test_collect_refuses_a_stale_chunk_and_its_log_ends_with_the_traceback(small_study, tmp_path):
     """Kept from rerunning (--allowed-rules), a stale chunk fails the collection, naming it and the key."""
     work = copy_of(small_study, tmp_path)
-    proc = snakemake(work, small_config(n_elements=20), "--allowed-rules", "collect_slug", check=False)
+    proc = snakemake(work, small_config(n_elements=20), SLUG_NC, "--allowed-rules", "collect_slug", check=False)
     assert proc.returncode != 0
     log = (work / "results" / "logs" / "collect_slug.log").read_text().rstrip().splitlines()
     assert "Traceback (most recent call last):" in log
@@ -419,17 +421,17 @@ def test_charge_run_with_other_inputs_is_recomputed_without_metadata(tmp_path):
     config = small_config()
     config["charge"] = {"shells": ["wet"], "standoffs": [0.1, 0.3], "n_elements_gas": 10, "n_elements_sand": 40}
     config["plots"]["trace_standoffs"] = [0.1, 0.3]
-    snakemake(tmp_path, config, timeout=400)
+    snakemake(tmp_path, config, "results/charge.nc", timeout=400)
     forget_metadata(tmp_path)
     config["charge"]["n_elements_sand"] = 50
-    proc = snakemake(tmp_path, config, "--rerun-triggers", "mtime", timeout=400)
+    proc = snakemake(tmp_path, config, "results/charge.nc", "--rerun-triggers", "mtime", timeout=400)
     text = proc.stdout + proc.stderr
     assert ("sandsim: results/charge/wet.nc records other inputs than the config asks for: "
             "n_elements_sand: file 40, config 50") in text
     assert "sandsim: results/charge.nc records other inputs" in text
     assert recorded(tmp_path / "results" / "charge.nc")[0]["n_elements_sand"] == 50
     assert recorded(tmp_path / "results" / "charge" / "wet.nc")[0]["n_elements_sand"] == 50
-    proc = snakemake(tmp_path, config, "--rerun-triggers", "mtime")
+    proc = snakemake(tmp_path, config, "results/charge.nc", "--rerun-triggers", "mtime")
     assert "Nothing to be done" in proc.stdout + proc.stderr
 
 

@@ -2,16 +2,18 @@
 # CI steps of the Snakemake study pipeline, cheapest first, so that a broken workflow fails fast:
 #   1. snakemake --lint
 #   2. a dry run of the full default study
-#   3. the CI study (config/ci.yaml) for real into results/ci, a check of its outputs,
-#      and a second invocation that must have nothing to do
-#   4. the same CI study through a real single-node Slurm (workflow/profiles/slurm)
-#      into results/ci_slurm, or "SKIPPED: slurm could not start: <reason>"
+#   3. the CI study (config/ci.yaml) for real, through a real single-node Slurm
+#      (workflow/profiles/slurm) into results/ci_slurm; where Slurm cannot start
+#      ("Slurm could not start: <reason>"), with the local profile into results/ci
+#   4. a check of its outputs, and a second invocation that must have nothing to do
+# The local profile runs the full default study in the README's Quickstart, which CI runs
+# before this script; the CI grid is not run a second time locally where Slurm runs it.
 # Every snakemake call runs under `timeout -k`; Slurm is stopped on exit.
 #
 # Usage: bash workflow/scripts/ci_pipeline.sh            (from anywhere)
-# Environment: SANDSIM_CI_SKIP_SLURM=1 skips step 4 (printed as SKIPPED);
+# Environment: SANDSIM_CI_SKIP_SLURM=1 runs step 3 locally;
 # SANDSIM_SLURM_SCRIPT names a script that starts ("start") and stops ("stop") a single-node
-# Slurm on this host; unset, step 4 is skipped (printed as SKIPPED).
+# Slurm on this host; unset, step 3 runs locally.
 set -euo pipefail
 
 REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
@@ -80,41 +82,42 @@ fi
 step "dry run of the default study (config/config.yaml)"
 timeout -k 30 300 snakemake -n --workflow-profile workflow/profiles/default --quiet rules
 
-# --- 3. the CI study, for real ----------------------------------------------------------
-step "CI study (config/ci.yaml) into $CI_OUT"
-rm -rf "$CI_OUT"
+# --- 3. the CI study, through Slurm where it starts --------------------------------------
+slurm_reason=""
+if [ "${SANDSIM_CI_SKIP_SLURM:-0}" = 1 ]; then
+    slurm_reason="SANDSIM_CI_SKIP_SLURM=1"
+elif [ -z "$SLURM_SCRIPT" ] || [ ! -f "$SLURM_SCRIPT" ]; then
+    slurm_reason="SANDSIM_SLURM_SCRIPT=${SLURM_SCRIPT:-(unset)} not found"
+else
+    trap 'bash "$SLURM_SCRIPT" stop >/dev/null 2>&1 || true' EXIT
+    slurm_rc=0
+    slurm_log=$(timeout -k 10 300 bash "$SLURM_SCRIPT" start 2>&1) || slurm_rc=$?
+    if [ "$slurm_rc" -ne 0 ]; then
+        echo "$slurm_log" | tail -n 20
+        slurm_reason="exit $slurm_rc: $(echo "$slurm_log" | grep -v '^\s*$' | tail -n 1)"
+    else
+        echo "$slurm_log" | tail -n 3
+    fi
+fi
+if [ -z "$slurm_reason" ]; then
+    profile=workflow/profiles/slurm
+    out=$SLURM_OUT
+    where="through Slurm ($profile)"
+else
+    echo "Slurm could not start: $slurm_reason; the CI study runs with the local profile"
+    profile=workflow/profiles/default
+    out=$CI_OUT
+    where="locally ($profile)"
+fi
+step "CI study (config/ci.yaml) $where into $out"
+rm -rf "$out"
 start=$(date +%s)
-timeout -k 30 900 snakemake --workflow-profile workflow/profiles/default --configfile config/ci.yaml
-echo "CI study: $(( $(date +%s) - start )) s"
-check_outputs "$CI_OUT"
-again=$(timeout -k 30 300 snakemake --workflow-profile workflow/profiles/default --configfile config/ci.yaml 2>&1)
+timeout -k 30 900 snakemake --workflow-profile "$profile" --configfile config/ci.yaml --config outdir="$out"
+echo "CI study $where: $(( $(date +%s) - start )) s"
+
+# --- 4. its outputs, and a second invocation with nothing to do --------------------------
+check_outputs "$out"
+again=$(timeout -k 30 300 snakemake --workflow-profile "$profile" --configfile config/ci.yaml --config outdir="$out" 2>&1)
 grep -q "Nothing to be done" <<<"$again" || { echo "$again"; fail "second invocation of the CI study was not a no-op"; }
 echo "second invocation: nothing to be done - OK"
-
-# --- 4. the CI study through Slurm ------------------------------------------------------
-step "CI study through Slurm (workflow/profiles/slurm) into $SLURM_OUT"
-if [ "${SANDSIM_CI_SKIP_SLURM:-0}" = 1 ]; then
-    echo "SKIPPED: slurm could not start: SANDSIM_CI_SKIP_SLURM=1"
-    exit 0
-fi
-if [ -z "$SLURM_SCRIPT" ] || [ ! -f "$SLURM_SCRIPT" ]; then
-    echo "SKIPPED: slurm could not start: SANDSIM_SLURM_SCRIPT=${SLURM_SCRIPT:-(unset)} not found"
-    exit 0
-fi
-trap 'bash "$SLURM_SCRIPT" stop >/dev/null 2>&1 || true' EXIT
-slurm_rc=0
-slurm_log=$(timeout -k 10 300 bash "$SLURM_SCRIPT" start 2>&1) || slurm_rc=$?
-if [ "$slurm_rc" -ne 0 ]; then
-    echo "$slurm_log" | tail -n 20
-    reason=$(echo "$slurm_log" | grep -v '^\s*$' | tail -n 1)
-    echo "SKIPPED: slurm could not start: exit $slurm_rc: ${reason:-no output}"
-    exit 0
-fi
-echo "$slurm_log" | tail -n 3
-rm -rf "$SLURM_OUT"
-start=$(date +%s)
-timeout -k 30 900 snakemake --workflow-profile workflow/profiles/slurm --configfile config/ci.yaml \
-    --config outdir="$SLURM_OUT"
-echo "CI study on Slurm: $(( $(date +%s) - start )) s"
-check_outputs "$SLURM_OUT"
-echo "pipeline CI: OK"
+echo "pipeline CI: OK${slurm_reason:+ (Slurm could not start: $slurm_reason)}"

@@ -18,6 +18,7 @@ report: "workflow/report/workflow.rst"
 
 
 include: "workflow/rules/common.smk"
+include: "workflow/rules/solver.smk"
 include: "workflow/rules/structures.smk"
 include: "workflow/rules/slug.smk"
 include: "workflow/rules/charge.smk"

@@ -227,11 +227,12 @@ def test_dry_run_of_a_10000_point_grid_is_fast_and_chunked(tmp_path):
 
 
 def test_default_config_dry_run(tmp_path):
-    """The shipped config: 12 chunks of 10 points, 3 charges, both collections, figures, report, and the
-    structures study, experiments and figures."""
+    """The shipped config: the two time loops compiled first, 12 chunks of 10 points, 3 charges, both
+    collections, figures, report, and the structures study, experiments and figures."""
     proc = snakemake(tmp_path, yaml.safe_load((REPO / "config" / "config.yaml").read_text()), "-n", "--quiet", "rules")
     counts = job_counts(proc)
-    assert counts["simulate_slug"] == 4 * 3 and counts["simulate_charge"] == 3 and counts["total"] == 12 + 3 + 6 + 3
+    assert counts["compile_solver"] == 2 and counts["simulate_slug"] == 4 * 3 and counts["simulate_charge"] == 3
+    assert counts["total"] == 2 + 12 + 3 + 6 + 3
     assert counts["structures_fsi"] == counts["structures_plates"] == counts["plot_structures"] == 1
 
 

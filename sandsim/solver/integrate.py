@@ -11,9 +11,11 @@ cannot finish within the limits (memory, ``max_steps``, the wall-clock
 limit), estimated from its size and its initial stable step.
 """
 
+import contextlib
 import os
 import time
 from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -304,11 +306,41 @@ def compile_kernel(arguments, kernel=K.advance):
     """
     if kernel.signatures:
         return 0.0
-    if compile_notice is not None and not kernel_is_cached(kernel):
-        compile_notice(f"compiling the solver (once, about {COMPILE_NOTICE_SECONDS} s)...")
     start = time.perf_counter()
-    kernel.compile(tuple(numba.typeof(arg) for arg in arguments))
+    with _compile_lock(kernel):
+        # another process may have compiled it while this one waited: then this loads it
+        if compile_notice is not None and not kernel_is_cached(kernel):
+            compile_notice(f"compiling the solver (once, about {COMPILE_NOTICE_SECONDS} s)...")
+        kernel.compile(tuple(numba.typeof(arg) for arg in arguments))
     return time.perf_counter() - start
+
+
+@contextlib.contextmanager
+def _compile_lock(kernel):
+    """Hold an exclusive lock on a file beside ``kernel``'s cache while compiling it.
+
+    Parallel jobs (Snakemake's, or Slurm's on a shared cache) that start with
+    a cold cache would each compile the same kernel, a minute of CPU apiece;
+    with the lock one compiles and the others wait, then load its result.
+    Where no lock can be had (no cache folder, no flock) each compiles alone.
+    """
+    handle = None
+    try:
+        import fcntl
+
+        folder = Path(kernel._cache._cache_path)
+        folder.mkdir(parents=True, exist_ok=True)
+        handle = open(folder / f"{kernel.__name__}.compile-lock", "a")
+        fcntl.flock(handle, fcntl.LOCK_EX)
+    except Exception:
+        if handle is not None:
+            handle.close()
+        handle = None
+    try:
+        yield
+    finally:
+        if handle is not None:
+            handle.close()  # closing releases the lock
 
 
 def _work_arrays(mesh):

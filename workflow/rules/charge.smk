@@ -7,6 +7,8 @@ wildcard_constraints:
 
 
 rule simulate_charge:
+    input:
+        solver=compiled("general"),
     output:
         run=f"{OUT}/charge/{{run}}.nc",
     log:

@@ -300,3 +300,10 @@ def all_targets():
     if SHELLS:
         targets.append(f"{OUT}/charge.nc")
     return targets + figure_files() + [f"{OUT}/report.html"]
+
+
+
+def compiled(*loops):
+    """The markers of ``loops`` compiled (rule compile_solver in solver.smk), as inputs that never rerun
+    their consumer."""
+    return [ancient(f"{OUT}/solver/{loop}.compiled") for loop in loops]

@@ -15,6 +15,8 @@ PYTHON = sys.executable
 
 
 rule work_precision:
+    input:
+        solver=compiled("general", "planar_slug"),
     output:
         nc=f"{OUT}/work_precision.nc",
         figures=report(
@@ -39,6 +41,8 @@ rule work_precision:
 
 
 rule robustness:
+    input:
+        solver=compiled("general", "planar_slug"),
     output:
         nc=f"{OUT}/robustness.nc",
         figures=report(

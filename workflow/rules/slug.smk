@@ -8,6 +8,8 @@ wildcard_constraints:
 
 
 rule simulate_slug:
+    input:
+        solver=compiled("planar_slug"),
     output:
         chunk=f"{OUT}/slug/chunks/rho_init~{{rho_init}}/e~{{e}}/v0~{{v0s}}.nc",
     log:

@@ -18,6 +18,8 @@ rule structures:
 
 
 rule structures_fsi:
+    input:
+        solver=compiled("general", "planar_slug"),
     output:
         nc=f"{OUT}/structures/fsi.nc",
     log:
@@ -35,6 +37,8 @@ rule structures_fsi:
 
 
 rule structures_plates:
+    input:
+        solver=compiled("general"),
     output:
         nc=f"{OUT}/structures/plates.nc",
     log:

@@ -152,8 +152,6 @@ elements leave i_so 1.1 % off at 0.1 m); the merge floor is the 300-element
 one divided by the refinement."""
 
 
-
-
 def charge_radius(mass, density):
     """Radius of a sphere of explosive [m]: (3 M / 4πρ)^{1/3}."""
     return (3.0 * mass / (4.0 * math.pi * density)) ** (1.0 / 3.0)

@@ -18,6 +18,8 @@ rule simulate_charge:
         run=CHARGE_RUN,
         # everything the run is computed from, recorded in it (see stale() in common.smk)
         inputs=charge_inputs,
+    # the charges are the longest jobs (the bare one most): started first, they end with the rest
+    priority: 1
     threads: 1
     resources:
         mem_mb=2000,

@@ -3,7 +3,7 @@
 # (localrule). Jobs inherit the environment (PATH with the venv, NUMBA_CACHE_DIR).
 executor: slurm                           # submit jobs with snakemake-executor-plugin-slurm
 jobs: 4                                   # at most four jobs queued or running in Slurm at once
-local-cores: 1                            # cores for the local rules on the submitting machine
+local-cores: 2                            # cores for the local rules on the submitting machine (the two solver compilations at once)
 default-resources:                        # resources of jobs whose rule sets none (rules set mem_mb, runtime)
   slurm_partition: debug                  #   site setting: the partition to submit to
   mem_mb: 1000                            #   memory per job [MB]

@@ -21,6 +21,7 @@ import numpy as np
 import xarray as xr
 
 from ... import SolverSettings
+from ...scenes.charge import CHARGE_SAND_VISCOSITY, LOW_CHARGE_VISCOSITY
 from .cases import log_line, median_call
 from .families import STANDOFFS, VERIFICATION_FAMILIES, qoi_values
 from .references import DEFAULT_TOLERANCE, relative_change
@@ -224,9 +225,10 @@ def choose_defaults(ds, tolerance=None):
 
 
 LIBRARY_DEFAULTS = "library_defaults"
-SAND_CANDIDATES = tuple((100, n, m, None) for n in (600, 800) for m in (2e-8, 1.5e-8, 1e-8)) + tuple(
-    (n_gas, n, m, (0.1, 1.0)) for n_gas, n, m in ((25, 200, 8e-8), (25, 300, 5e-8), (25, 400, 4e-8), (50, 400, 4e-8)))
-"""(n_elements_gas, n_elements_sand, merge_dt [s], viscosity or None for the library's) tried for
+SAND_CANDIDATES = tuple((100, n, m, CHARGE_SAND_VISCOSITY) for n in (600, 800) for m in (2e-8, 1.5e-8, 1e-8)) + tuple(
+    (n_gas, n, m, LOW_CHARGE_VISCOSITY)
+    for n_gas, n, m in ((25, 200, 8e-8), (25, 300, 5e-8), (25, 400, 4e-8), (50, 400, 4e-8)))
+"""(n_elements_gas, n_elements_sand, merge_dt [s], viscosity of gas and sand) tried for
 the dry and wet shells: the paper's 100 gas elements with finer sand meshes and floors (the
 shells' errors come from the sand mesh and the merge floor, not from the gas), and coarse
 meshes with the halved viscosity (0.1, 1.0), which thins the dry shell's compaction front."""
@@ -248,7 +250,7 @@ def default_candidates(family, quick=False):
     lib = [(LIBRARY_DEFAULTS, "library defaults", {})]
     if quick or family.kind != "charge":
         return lib
-    from ...scenes.charge import CHARGE_SAND_VISCOSITY, DEFAULT_MESH
+    from ...scenes.charge import DEFAULT_MESH
 
     shell = family.params["shell"]
     out = list(lib)
@@ -261,20 +263,16 @@ def default_candidates(family, quick=False):
                         f"({n_air} elements), the library's merge rule",
                         dict(n_elements_gas=n_gas, n_elements_air=n_air)))
     else:
-        from ...scenes.charge import ArtificialViscosity
-
         lib_mesh = DEFAULT_MESH[shell]
-        lib_visc = (lib_mesh.sand_viscosity.linear, lib_mesh.sand_viscosity.quadratic)
         for n_gas, n_sand, merge, visc in SAND_CANDIDATES:
-            visc = visc or (CHARGE_SAND_VISCOSITY.linear, CHARGE_SAND_VISCOSITY.quadratic)
             if ((n_gas, n_sand) == (lib_mesh.n_elements_gas, lib_mesh.n_elements_sand)
-                    and math.isclose(merge, lib_mesh.merge_dt) and visc == lib_visc):
+                    and math.isclose(merge, lib_mesh.merge_dt) and visc == lib_mesh.sand_viscosity):
                 continue  # the library defaults themselves
-            viscosity = ArtificialViscosity(*visc)
-            out.append((f"{shell}_gas{n_gas}_sand{n_sand}_merge{merge:g}_q{visc[0]:g}_{visc[1]:g}",
-                        f"{n_gas} gas + {n_sand} sand, merge_dt {merge:g} s, viscosity ({visc[0]:g}, {visc[1]:g})",
+            q = f"{visc.linear:g}, {visc.quadratic:g}"
+            out.append((f"{shell}_gas{n_gas}_sand{n_sand}_merge{merge:g}_q{q.replace(', ', '_')}",
+                        f"{n_gas} gas + {n_sand} sand, merge_dt {merge:g} s, viscosity ({q})",
                         dict(n_elements_gas=n_gas, n_elements_sand=n_sand, settings=SolverSettings(merge_dt=merge),
-                             gas_viscosity=viscosity, sand_viscosity=viscosity)))
+                             gas_viscosity=visc, sand_viscosity=visc)))
     return out
 
 

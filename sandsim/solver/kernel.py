@@ -314,6 +314,15 @@ the cube root (ρ̄_max/ρ̄)^{1/3} of the last step, g (Eq. 3.18) at the curren
 # small pieces
 # =============================================================================
 
+cold_stage = njit(cache=True, _nrt=False, error_model="numpy")
+"""The decorator of the stages the loop runs only in some scenes or seldom (the
+implicit Bagnold solve, a movable target, a merge, a snapshot): each is a
+function of its own that the loop calls, where every other stage is inlined
+into it.  Inlined, they made the general loop take half as long again to
+compile (59 s against 38 s; the planar slug's loop, which shares the
+snapshot, 46 s against 28 s); a call costs nothing in a step that does not
+make it.  Compiled as the loop is: no reference counting, IEEE division."""
+
 
 @njit(cache=True, inline="always")
 def _element_volume(xa, xb, spherical):
@@ -684,7 +693,7 @@ def _implicit_bagnold_velocities(nodes, mu, work, n_el, dt_avg, held_node, held_
         v[i] = tri_d[i] - tri_c[i] * v[i + 1]
 
 
-@njit(cache=True, inline="always")
+@cold_stage
 def implicit_bagnold(materials, nodes, elements, records, work, settings, dt, dt_avg, n_el):
     """The Bagnold stress (Eqs. 3.15-3.21) implicit in the velocity update, with the wall's hold and release.
 
@@ -724,7 +733,7 @@ def implicit_bagnold(materials, nodes, elements, records, work, settings, dt, dt
             v[wall_node] = v_held - reaction * dt_avg / nodes.mass[wall_node]
 
 
-@njit(cache=True, inline="always")
+@cold_stage
 def book_implicit_bagnold_work(nodes, elements, work, ledger, dt_avg, n_el):
     """Energy the implicit viscous forces removed in this step (Eq. 3.21's dissipation).
 
@@ -843,7 +852,7 @@ def _contact_impulse(x_n, v_n, m_n, x_face, v_face, m_face, dt):
     return (v_n - v_face - (x_face - x_n) / dt) / (1.0 / m_n + 1.0 / m_face)
 
 
-@njit(cache=True, inline="always")
+@cold_stage
 def _apply_target_contact(nodes, records, work, ledger, settings, t, dt):
     """Contact of the wall node with a movable target, and the target's own step (momentum-exact).
 
@@ -1229,7 +1238,7 @@ def update_elements(materials, nodes, elements, work, ledger, settings, dt, impl
 # =============================================================================
 
 
-@njit(cache=True, inline="always")
+@cold_stage
 def _merge_elements(materials, nodes, elements, bodies, gauges, ledger, k, n_el):
     """Merge element k with element k+1 (same body), removing their shared node.
 
@@ -1519,7 +1528,7 @@ def record_gauges(materials, nodes, elements, bodies, gauges, settings, t_old, d
                 state[G_T_DEPARTURE, gi] = t
 
 
-@njit(cache=True, inline="always")
+@cold_stage
 def _snapshot(materials, nodes, elements, records, t, n_el):
     """Profiles at time t on the original elements: relative density (sand, Eq. 3.24) or density (gas)."""
     s = records.snap_count[0]
@@ -1627,7 +1636,7 @@ def _gone_or_at_rest(materials, nodes, elements, settings, steps, any_active, n_
     return False
 
 
-@njit(cache=True, inline="always")
+@cold_stage
 def _target_slug_done(materials, nodes, elements, records, settings, steps, any_active, n_el, n_nodes):
     """:func:`_slug_done` for a movable target: the same tests in the front face's frame, once the target is quiet.
 
@@ -1734,7 +1743,8 @@ def advance(materials, nodes, elements, bodies, gauges, records, work, settings,
     back (for an interrupt, a wall-clock limit, progress).
 
     One step is the sequence of stages in the module docstring; every stage
-    is inlined here (``inline="always"``).  The loop is compiled without
+    is inlined here (``inline="always"``) but the seldom-run ones
+    (:data:`cold_stage`), which it calls.  The loop is compiled without
     numba's reference-counting runtime (``_nrt=False``): it allocates nothing
     (all buffers come from the caller, who holds them for the call), and
     with reference counting every array taken out of a state structure in an

@@ -16,6 +16,7 @@ slug:
     cfl: 0.5               # the slug scene's default (sandsim.scenes.slug.DEFAULT_CFL)
     dt_growth: 1.02
     volume_limit: 0.2
+    stiff_volume_fraction: 1.0  # the slug scene's default (sandsim.scenes.slug.STIFF_VOLUME_FRACTION)
     wall_time_limit: 3600  # s per run; changes no result (not recorded, reruns nothing)
   profiles: []            # extra points whose profiles are kept (the figures' own are added)
 

@@ -1,8 +1,9 @@
 """The planar slug's fast path (:mod:`sandsim.solver.planar_slug`) against the general time loop.
 
-Reference: the general loop (``kernel.advance``, ``SolverSettings(planar_fast_path=False)``), which runs
-the same model through the general element functions; the fast path's own formulas (closed-form uniaxial
-Bagnold stress, the refined cube root, the series log) against the library functions they replace.
+Reference: the general loop (``kernel.advance``, the slug's ``DEFAULT_SETTINGS`` with
+``planar_fast_path=False``), which runs the same model through the general element functions; the fast
+path's own formulas (closed-form uniaxial Bagnold stress, the refined cube root, the series log) against
+the library functions they replace.
 Tolerances: the two loops differ only in the rounding of those formulas, 1e-15 per operation; where a
 run is not chaotic the outputs agree to 1e-6, and where a rattling under-resolved thin front amplifies
 round-off (the loose e = 0.01 slug on 60 elements) I_t/I_0 agrees to 0.2 %, inside that mesh's error.
@@ -15,17 +16,16 @@ from sandsim import run_slug
 from sandsim.materials import granular as G
 from sandsim.scenes import slug as slug_scene
 from sandsim.solver import planar_slug as P
-from sandsim.solver.integrate import SolverSettings
 from sandsim.solver.mesh import ArtificialViscosity
 from sandsim.structures.targets import FreePlate
 
-GENERAL = SolverSettings(planar_fast_path=False)
+GENERAL = slug_scene.DEFAULT_SETTINGS.replace(planar_fast_path=False)
 
 
 def _pair(*case, n_elements=60):
     fast = run_slug(*case, n_elements=n_elements, record_profiles=False)
     general = run_slug(*case, n_elements=n_elements, record_profiles=False,
-                       settings=GENERAL.replace(cfl=slug_scene.DEFAULT_CFL))
+                       settings=GENERAL)
     return fast, general
 
 

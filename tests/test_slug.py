@@ -8,7 +8,7 @@ import pytest
 import sandsim
 from sandsim.reference import appendix_c
 from sandsim.scenes import flags
-from sandsim.scenes.slug import DEFAULT_CFL
+from sandsim.scenes.slug import DEFAULT_SETTINGS
 
 V0S = (100.0, 500.0, 1000.0)
 
@@ -230,7 +230,7 @@ def test_skipping_free_flight_changes_nothing():
     (Eq. 3.15 gives none in uniaxial expansion), so I_ratio and p_peak agree to 1e-9 with every element updated."""
     skip = sandsim.run_slug(rho_init=0.1, e=0.9, v0=500.0, record_profiles=False)
     full = sandsim.run_slug(rho_init=0.1, e=0.9, v0=500.0, record_profiles=False,
-                            settings=sandsim.SolverSettings(cfl=DEFAULT_CFL, skip_free_flight=False))
+                            settings=DEFAULT_SETTINGS.replace(skip_free_flight=False))
     for name in ("I_ratio", "p_peak", "p_plateau", "t_pulse"):
         assert float(skip[name]) == pytest.approx(float(full[name]), rel=1e-9), name
 

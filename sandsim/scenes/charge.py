@@ -829,6 +829,7 @@ def _charge_attrs(problem, stats):
         n_elements_sand=int(scene["n_elements_sand"] if shell != "bare" else 0),
         n_elements_air=int(scene["n_elements_air"]), n_elements=int(scene["n_el"]), cfl=settings.cfl,
         dt_growth=settings.dt_growth, volume_limit=settings.volume_limit,
+        stiff_volume_fraction=settings.stiff_volume_fraction,
         viscosity_gas_linear=gas_viscosity.linear, viscosity_gas_quadratic=gas_viscosity.quadratic,
         viscosity_sand_linear=sand_viscosity.linear, viscosity_sand_quadratic=sand_viscosity.quadratic,
         t_bin=scene["t_bin"], t_end=stats["time"], n_steps=stats["n_steps"], wall_time_s=stats["wall_time_s"],

@@ -92,6 +92,13 @@ of both slug families (loose: rho_init 0.1, e 0.9; dense: rho_init 0.6, e 0.01; 
 the Richardson estimate at CFL 0.5 (loose 4.3e-5, dense 2.9e-5); the former 240 elements at CFL 0.25 left
 the dense slug's post-spike p_peak 2.7 % off.  The study's cheapest choice, CFL 0.9, closes the energy
 balance of coarse loose slugs (32 elements) only to 5 %, so the solver's generic CFL 0.5 is kept."""
+STIFF_VOLUME_FRACTION = 1.0
+"""Consolidated sand takes the general volume limit (``SolverSettings.stiff_volume_fraction``): the
+solver's 0.1 made the section 4 cases at 120-240 elements take up to 2.3x the steps and left the
+peak pressure further from the converged one (dense slug, e 0.01, 500 m/s, 240 elements: 5.5 % off
+against 0.003 %); at 960 elements and above the two agree to every digit."""
+DEFAULT_SETTINGS = SolverSettings(cfl=DEFAULT_CFL, stiff_volume_fraction=STIFF_VOLUME_FRACTION)
+"""The slug scene's solver settings."""
 SAMPLES_PER_PULSE = 600
 REST_ENERGY_FRACTION = 1e-8
 """A slug whose kinetic + stored energy falls below this fraction of the initial
@@ -354,7 +361,7 @@ def _validated_slug_inputs(rho_init, e, v0, sand, settings, cfl, sand_overrides,
     e = check_number("e", e)
     v0 = check_number("v0", v0)
     sand = sand.replace(rho_init=rho_init, e=e, **sand_overrides)
-    settings = checked_settings(settings, SolverSettings(cfl=DEFAULT_CFL), cfl, wall_time_limit)
+    settings = checked_settings(settings, DEFAULT_SETTINGS, cfl, wall_time_limit)
     return sand, v0, settings
 
 
@@ -408,8 +415,8 @@ def build_slug(
     sand : a :class:`SandParameters` preset; ``sand_overrides`` (e.g. ``kappa=...``,
         ``diameter=...``, ``rho_crit=...``) replace single fields
     viscosity : :class:`ArtificialViscosity` (off in the paper's slug)
-    settings : :class:`SolverSettings` (default: the generic settings with CFL
-        ``DEFAULT_CFL`` = 0.5); ``cfl`` overrides its CFL number
+    settings : :class:`SolverSettings` (default: ``DEFAULT_SETTINGS``, the generic settings with CFL
+        ``DEFAULT_CFL`` = 0.5 and ``STIFF_VOLUME_FRACTION`` = 1); ``cfl`` overrides its CFL number
     t_bin : output interval [s] (default: 1/1500 of the estimated pulse)
     record_profiles : record velocity/density snapshots (Figs. 7-9)
     stop : ``"scene"`` (default) ends the run when the slug has left the target
@@ -766,7 +773,8 @@ def _slug_attrs(problem, stats):
         slug_length=scene["length"], rho_solid=sand.rho_solid, diameter=sand.diameter, rho_crit=sand.rho_crit,
         alpha=sand.alpha, beta=sand.beta, kappa=sand.kappa, pore_fluid_density=sand.pore_fluid_density,
         consolidation=sand.consolidation, n_elements=int(scene["n_elements"]), cfl=settings.cfl,
-        dt_growth=settings.dt_growth, volume_limit=settings.volume_limit, viscosity_linear=viscosity.linear,
+        dt_growth=settings.dt_growth, volume_limit=settings.volume_limit,
+        stiff_volume_fraction=settings.stiff_volume_fraction, viscosity_linear=viscosity.linear,
         viscosity_quadratic=viscosity.quadratic, t_bin=scene["t_bin"], n_steps=stats["n_steps"],
         wall_time_s=stats["wall_time_s"], compile_time_s=stats["compile_time_s"], sandsim_version=__version__,
         t_end=stats["time"], time_loop=stats["time_loop"],

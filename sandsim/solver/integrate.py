@@ -64,6 +64,12 @@ class SolverSettings:
     cfl : safety factor on the stable step, in (0, 1]
     dt_growth : largest ratio of one step to the previous one, > 1
     volume_limit : largest fractional volume change of an element in one step
+    stiff_volume_fraction : the volume limit of granular elements that are
+        consolidated or could reconsolidate within the step (elastic, Eq.
+        3.23), as a fraction of ``volume_limit``, in (0, 1]: 0.1 resolves a
+        compression of consolidated sand over several steps (the charges);
+        the slug scene takes 1 (its own default, measured against converged
+        meshes: the smaller limit only added steps)
     dt_min : floor below which the step counts as collapsed [s]
     max_steps : step limit (a runaway guard)
     implicit_bagnold : treat the Bagnold stress implicitly in the velocity
@@ -91,6 +97,7 @@ class SolverSettings:
     cfl: float = 0.5
     dt_growth: float = 1.02
     volume_limit: float = 0.2
+    stiff_volume_fraction: float = 0.1
     dt_min: float = 1e-14
     max_steps: int = 50_000_000
     merge_dt: float = 0.0
@@ -104,6 +111,7 @@ class SolverSettings:
         check_range("cfl", self.cfl, 0.0, 1.0)
         check_range("dt_growth", self.dt_growth, 1.0, 10.0)
         check_range("volume_limit", self.volume_limit, 0.0, 1.0)
+        check_range("stiff_volume_fraction", self.stiff_volume_fraction, 0.0, 1.0)
         check_range("dt_min", self.dt_min, 0.0, 1.0)
         check_int("max_steps", self.max_steps, 1, MAX_STEPS_LIMIT)
         check_range("merge_dt", self.merge_dt, 0.0, 1.0, low_open=False)
@@ -244,6 +252,7 @@ class Problem:
         vec = np.zeros(K.N_SETTINGS)
         for index, value in (
             (K.S_CFL, settings.cfl), (K.S_DT_GROWTH, settings.dt_growth), (K.S_VOLUME_LIMIT, settings.volume_limit),
+            (K.S_STIFF_VOLUME_FRACTION, settings.stiff_volume_fraction),
             (K.S_T_END, self.t_end), (K.S_DT_MIN, settings.dt_min),
             (K.S_DT_MAX, self.dt_max if self.dt_max is not None else recorder.t_bin), (K.S_DT_FIRST, self.dt_first),
             (K.S_SPHERICAL, 1.0 if self.mesh.spherical else 0.0), (K.S_STOP_MODE, self.stop_mode),

@@ -182,7 +182,8 @@ S_REST_MOMENTUM = 19  # slug: momentum toward the wall [kg m-1 s-1 per unit area
 S_WALL_NODE = 20  # the node that meets the rigid wall at S_WALL_X (-1: no wall)
 S_SLICE_STEPS = 21  # return STATUS_SLICE after this many steps in one call (0: no slicing)
 S_MERGE_T_FRACTION = 22  # the merge floor also grows as this fraction of the time t (0: a fixed floor)
-N_SETTINGS = 23
+S_STIFF_VOLUME_FRACTION = 23  # the volume limit of consolidated sand (or about to be), as a fraction of S_VOLUME_LIMIT
+N_SETTINGS = 24
 
 STOP_SLUG = 0
 STOP_TRAILING_EDGE = 1
@@ -1171,6 +1172,7 @@ def update_elements(materials, nodes, elements, work, ledger, settings, dt, impl
     """
     spherical = settings[S_SPHERICAL] != 0.0
     volume_limit = settings[S_VOLUME_LIMIT]
+    stiff_volume_limit = settings[S_STIFF_VOLUME_FRACTION] * volume_limit
     skip_free_flight = settings[S_SKIP_FREE_FLIGHT] != 0.0
     x, v, el = nodes.x, nodes.v, elements
     left, mat, mass, vol0, vol_now, energy, p_gas = el.left, el.mat, el.mass, el.vol0, el.vol, el.energy, el.p_gas
@@ -1225,8 +1227,8 @@ def update_elements(materials, nodes, elements, work, ledger, settings, dt, impl
             any_active = any_active or active
             if c2 > 0.0:
                 # consolidated (or about to be): the elastic branch is stiff, so
-                # a compression is resolved over several steps
-                limit = 0.1 * volume_limit
+                # a compression may be resolved over several steps
+                limit = stiff_volume_limit
         q_now[k] = q
         vol_now[k] = vol
         dt_stable[k] = _element_step(thickness, visc_a, c2, abs(d_kk), limit)

@@ -28,7 +28,7 @@ tested equal to the general ones).  The two loops differ only in rounding:
 consolidation amplify to about 1e-7 in I_t and p_peak (more on a thin front
 that rattles on too coarse a mesh, inside that mesh's error).  Where the
 scene is not this one, :func:`applies` says so and the general loop runs;
-``SolverSettings(planar_fast_path=False)`` runs it too, for comparison.
+``DEFAULT_SETTINGS.replace(planar_fast_path=False)`` runs it too, for comparison.
 """
 
 import math
@@ -128,7 +128,7 @@ def _update_element(k, x, v, elements, work, constants, dt, implicit_now, free, 
     branch, so that a loop over it vectorises.  Returns (consolidated beyond round-off, beyond the series'
     range, not of positive volume, root unconverged) as 0/1.
     """
-    alpha, beta, kappa, inv_kappa, prefactor, g_crit, root_cube_crit, volume_limit = constants
+    alpha, beta, kappa, inv_kappa, prefactor, g_crit, root_cube_crit, volume_limit, stiff_volume_limit = constants
     thickness = x[k + 1] - x[k]
     dv = v[k + 1] - v[k]
     ratio = thickness * work.inv_vol_crit[k]  # V/V_crit
@@ -143,7 +143,7 @@ def _update_element(k, x, v, elements, work, constants, dt, implicit_now, free, 
     s_con = consolidation_stress_near_critical(ratio, kappa)
     # stiff: consolidated, or could reconsolidate within the step (kernel._consolidation)
     stiff = consolidated or ratio - 1.0 < -2.0 * rate * ratio * dt
-    limit = 0.1 * volume_limit if stiff else volume_limit
+    limit = stiff_volume_limit if stiff else volume_limit
     if implicit_now:
         step = planar_elastic_step(thickness, elements.mass[k], inv_kappa) if stiff else 1e300
     else:
@@ -239,7 +239,8 @@ def advance_planar_slug(materials, nodes, elements, bodies, gauges, records, wor
     dt_max = settings[K.S_DT_MAX]
     wall_x = settings[K.S_WALL_X]
     n_bins = records.front_bins.shape[1]
-    constants = (alpha, beta, kappa, inv_kappa, prefactor, g_crit, root_cube_crit, volume_limit)
+    constants = (alpha, beta, kappa, inv_kappa, prefactor, g_crit, root_cube_crit, volume_limit,
+                 settings[K.S_STIFF_VOLUME_FRACTION] * volume_limit)
     t = clock[K.C_TIME]
     dt_prev = clock[K.C_DT_PREV]
     steps = clock[K.C_STEPS]

@@ -468,6 +468,7 @@ CHARGE_ATTRS = {
     "cfl": ("1", "Courant number"),
     "dt_growth": ("1", "largest ratio of consecutive time steps"),
     "volume_limit": ("1", "largest relative volume change of an element in one step"),
+    "stiff_volume_fraction": ("1", "volume limit of consolidated sand as a fraction of volume_limit"),
     "viscosity_gas_linear": ("1", "linear artificial-viscosity coefficient in the gases"),
     "viscosity_gas_quadratic": ("1", "quadratic artificial-viscosity coefficient in the gases"),
     "viscosity_sand_linear": ("1", "linear artificial-viscosity coefficient in the sand"),

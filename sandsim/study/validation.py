@@ -24,6 +24,7 @@ SLUG_KEYS = {
     "cfl": "slug.solver.cfl",
     "dt_growth": "slug.solver.dt_growth",
     "volume_limit": "slug.solver.volume_limit",
+    "stiff_volume_fraction": "slug.solver.stiff_volume_fraction",
 }
 CHARGE_KEYS = {
     "standoff": "charge.standoffs",

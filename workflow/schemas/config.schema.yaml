@@ -97,6 +97,14 @@ properties:
             exclusiveMinimum: 0
             maximum: 1
             default: 0.2
+          stiff_volume_fraction:
+            description: >
+              Volume limit of consolidated sand as a fraction of volume_limit, in (0, 1] (default 1,
+              the slug scene's default, sandsim.scenes.slug.STIFF_VOLUME_FRACTION).
+            type: number
+            exclusiveMinimum: 0
+            maximum: 1
+            default: 1.0
           wall_time_limit:
             description: >
               Wall-clock limit of one slug run [s], in (0, 2592000] (sandsim.SolverSettings.wall_time_limit):

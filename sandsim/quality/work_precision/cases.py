@@ -63,11 +63,11 @@ def scaled_count(n, scale):
 def case_kwargs(family, option, scale, sizes):
     """Keyword arguments of the scene call for ``family`` at level ``scale`` with ``option``."""
     from ...scenes.charge import CHARGE_GAS_VISCOSITY, CHARGE_SAND_VISCOSITY, PAPER_MERGE_DT
-    from ...scenes.slug import DEFAULT_CFL
+    from ...scenes.slug import DEFAULT_SETTINGS
 
     if family.kind == "slug":
         kw = dict(family.params, n_elements=scaled_count(sizes.slug, scale), record_profiles=False,
-                  settings=option.settings(SolverSettings(cfl=DEFAULT_CFL)))
+                  settings=option.settings(DEFAULT_SETTINGS))
         return kw
     if family.kind == "charge":
         kw = dict(family.params, standoffs=STANDOFFS, n_elements_gas=scaled_count(sizes.gas, scale), n_snapshots=0,

@@ -109,7 +109,9 @@ def test_slug_accepts_a_t_bin_at_the_bound():
 
 @pytest.mark.parametrize("kw, needle", [
     (dict(cfl=0.0), "cfl=0.0"), (dict(cfl="0.5"), "cfl='0.5'"), (dict(dt_growth=1.0), "dt_growth=1.0"),
-    (dict(volume_limit=2.0), "volume_limit=2.0"), (dict(dt_min=0.0), "dt_min=0.0"), (dict(dt_min=2.0), "dt_min=2.0"),
+    (dict(volume_limit=2.0), "volume_limit=2.0"), (dict(stiff_volume_fraction=0.0), "stiff_volume_fraction=0.0"),
+    (dict(stiff_volume_fraction=1.5), "stiff_volume_fraction=1.5"), (dict(dt_min=0.0), "dt_min=0.0"),
+    (dict(dt_min=2.0), "dt_min=2.0"),
     (dict(max_steps=0), "max_steps=0"), (dict(max_steps=1.5), "max_steps=1.5"), (dict(max_steps=2**60), "max_steps"),
     (dict(merge_dt=-1.0), "merge_dt=-1.0"), (dict(implicit_bagnold="yes"), "implicit_bagnold='yes'"),
     (dict(skip_free_flight=0), "skip_free_flight=0"), (dict(wall_time_limit=float("inf")), "wall_time_limit=inf"),

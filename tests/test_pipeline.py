@@ -287,6 +287,7 @@ def test_small_study_runs_then_reruns_only_what_changed(tmp_path):
         study.check_dataset(ds, dict(rho_init=1, e=1, v0=2, time=None, profile=None), finite=["I_ratio", "p_target"])
         # the schema default is the slug scene's own
         assert ds.attrs["n_elements"] == 16 and ds.attrs["solver_cfl"] == slug_scene.DEFAULT_CFL
+        assert ds.attrs["solver_stiff_volume_fraction"] == slug_scene.STIFF_VOLUME_FRACTION
         assert len(ds.attrs["config_hash"]) == 64
 
     # a second invocation does nothing

@@ -94,8 +94,8 @@ the dense slug's post-spike p_peak 2.7 % off.  The study's cheapest choice, CFL 
 balance of coarse loose slugs (32 elements) only to 5 %, so the solver's generic CFL 0.5 is kept."""
 STIFF_VOLUME_FRACTION = 1.0
 """Consolidated sand takes the general volume limit (``SolverSettings.stiff_volume_fraction``): the
-solver's 0.1 made the section 4 cases at 120-240 elements take up to 2.3x the steps and left the
-peak pressure further from the converged one (dense slug, e 0.01, 500 m/s, 240 elements: 5.5 % off
+solver's 0.1 made the section 4 cases take up to 4.1x the steps at 60 elements (1.4-2.8x at 120-240)
+and left the peak pressure further from the converged one (dense slug, e 0.01, 500 m/s, 240 elements: 5.5 % off
 against 0.003 %); at 960 elements and above the two agree to every digit."""
 DEFAULT_SETTINGS = SolverSettings(cfl=DEFAULT_CFL, stiff_volume_fraction=STIFF_VOLUME_FRACTION)
 """The slug scene's solver settings."""

@@ -116,6 +116,26 @@ def test_p_peak_converges_and_p_impact_does_not(rho_init, e, tol_240):
         assert float(ds.p_target_true_max) >= float(ds.p_impact)
 
 
+@pytest.mark.slow
+def test_fine_dense_mesh_takes_its_first_step():
+    """1920 elements of the dense e = 0.9 slug at 500 m/s run: the explicit viscous limit of the impact
+    (8e-15 s) is below dt_min (1e-14 s), and the implicit run honours it only down to
+    kernel.transient_step_floor (before, the run stopped before its first step).
+
+    Reference: the independent explicit loop (quality.naive_slug, which honours the viscous limit every
+    step) on 240 elements, I_t/I_0 1.66393 (its 120/240/480 levels move by 5e-5 per refinement); the
+    kernel measured +0.05 %; tolerance 0.1 %.
+    """
+    from sandsim.quality.naive_slug import run_naive_slug
+    from sandsim.solver import kernel
+
+    ds = sandsim.run_slug(rho_init=0.6, e=0.9, v0=500.0, n_elements=1920, record_profiles=False)
+    reference = run_naive_slug(0.6, 0.9, 500.0, n_elements=240)["I_ratio"]
+    assert float(ds.I_ratio) == pytest.approx(reference, rel=1e-3)
+    floor = kernel.transient_step_floor(DEFAULT_SETTINGS.dt_min, DEFAULT_SETTINGS.cfl)
+    assert float(ds.p_impact.attrs["time_step"]) >= DEFAULT_SETTINGS.cfl * floor
+
+
 @pytest.mark.parametrize("v0", (100.0, 200.0))
 def test_thin_front_plateau_and_pulse_at_the_defaults(v0):
     """e = 0.01 (steady front ≈ 0.004 L): the default mesh resolves it (2 elements across), so the

@@ -154,17 +154,22 @@ def pulse_estimate(sand, mass_per_area, v0):
     return max(t_c4, 0.35 * t_elastic)
 
 
-def _impact_step(sand, density, dx, v0):
+def _impact_step(sand, density, dx, v0, settings):
     """A stable first step: the element next to the wall compresses at v0/Δx at once.
 
     Bounded by the Bagnold viscous limit at that rate (λ at ρ̄_init), the
-    elastic wave limit and a tenth of the element closing time.
+    elastic wave limit and a tenth of the element closing time.  With the
+    Bagnold stress implicit the viscous limit holds only down to
+    :func:`~sandsim.solver.kernel.transient_step_floor`, as in the loop.
     """
     g = bagnold_g(linear_concentration(sand.rho_init), bagnold_prefactor(sand.e, sand.rho_solid, sand.diameter))
     tangent = bagnold_stress(-v0 / dx, 0.0, g, sand.alpha, sand.beta)[3]
     a = tangent / (density * dx)
     c = math.sqrt(sand.kappa / density)
-    return min(0.1 * dx / v0, K.stable_step(dx, a, c * c))
+    step = K.stable_step(dx, a, c * c)
+    if settings.implicit_bagnold:
+        step = max(step, K.transient_step_floor(settings.dt_min, settings.cfl))
+    return min(0.1 * dx / v0, step)
 
 
 def steady_front_width(sand, low=0.01, high=0.99):
@@ -474,7 +479,8 @@ def build_slug(
         dt_max = min(t_est / 100.0, step_cap)
     problem = Problem(
         mesh, settings, recorder, K.STOP_SLUG if stop_mode is None else stop_mode,
-        t_end=200.0 * t_est if t_end is None else t_end, dt_first=_impact_step(sand, density, length / n_elements, v0),
+        t_end=200.0 * t_est if t_end is None else t_end,
+        dt_first=_impact_step(sand, density, length / n_elements, v0, settings),
         dt_max=dt_max, wall_node=n_elements, wall_x=0.0, t_resolve=IMPACT_TRANSIENT_BINS * t_bin,
         rest_energy=REST_ENERGY_FRACTION * 0.5 * mass_total * v0**2,
         rest_momentum=REST_MOMENTUM_FRACTION * mass_total * v0,

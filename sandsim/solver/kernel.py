@@ -1110,12 +1110,32 @@ def _sand_viscosity_and_speed(materials, m, rho_mix, c2, dv):
 
 
 @njit(cache=True, inline="always")
-def _element_step(thickness, visc_a, c2, rate, limit):
-    """One element's stable step: the step formula, then at most ``limit`` volume change."""
+def _element_step(thickness, visc_a, c2, rate, limit, floor=0.0):
+    """One element's stable step: the step formula (at least ``floor``), then at most ``limit`` volume change."""
     step = stable_step(thickness, visc_a, c2) if (visc_a > 0.0 or c2 > 0.0) else 1e300
+    if step < floor:
+        step = floor
     if rate * step > limit:
         step = limit / rate
     return step
+
+
+TRANSIENT_FLOOR_FACTOR = 4.0
+"""The impact transient's explicit viscous limit holds down to this × dt_min / CFL (:func:`transient_step_floor`)."""
+
+
+@njit(cache=True)
+def transient_step_floor(dt_min, cfl):
+    """The smallest element step the impact transient of an implicit run asks for: 4 dt_min / CFL.
+
+    With the Bagnold stress implicit, the explicit viscous limit that the step
+    keeps over the impact transient (``S_T_RESOLVE``; ∝ Δx³ at the impact
+    rate v0/Δx) is there for accuracy, not stability.  On a fine dense mesh it
+    falls below the solver's floor dt_min (1920 elements of the dense e = 0.9
+    slug at 1000 m/s: 4e-15 s, and the run stopped before its first step), so
+    it is honoured only down to a step the loop can take: CFL × this = 4 dt_min.
+    """
+    return TRANSIENT_FLOOR_FACTOR * dt_min / cfl
 
 
 @njit(cache=True, inline="always")
@@ -1174,6 +1194,8 @@ def update_elements(materials, nodes, elements, work, ledger, settings, dt, impl
     volume_limit = settings[S_VOLUME_LIMIT]
     stiff_volume_limit = settings[S_STIFF_VOLUME_FRACTION] * volume_limit
     skip_free_flight = settings[S_SKIP_FREE_FLIGHT] != 0.0
+    # an implicit run's impact transient keeps the explicit viscous limit, down to a step the loop can take
+    floor = transient_step_floor(settings[S_DT_MIN], settings[S_CFL]) if implicit and not implicit_now else 0.0
     x, v, el = nodes.x, nodes.v, elements
     left, mat, mass, vol0, vol_now, energy, p_gas = el.left, el.mat, el.mass, el.vol0, el.vol, el.energy, el.p_gas
     sig_r, sig_t, q_now, mu, dt_stable = el.sig_r, el.sig_t, el.q, el.mu, el.dt
@@ -1231,7 +1253,7 @@ def update_elements(materials, nodes, elements, work, ledger, settings, dt, impl
                 limit = stiff_volume_limit
         q_now[k] = q
         vol_now[k] = vol
-        dt_stable[k] = _element_step(thickness, visc_a, c2, abs(d_kk), limit)
+        dt_stable[k] = _element_step(thickness, visc_a, c2, abs(d_kk), limit, floor)
     return STATUS_RUNNING, any_active
 
 

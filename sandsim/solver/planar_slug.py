@@ -128,7 +128,8 @@ def _update_element(k, x, v, elements, work, constants, dt, implicit_now, free, 
     branch, so that a loop over it vectorises.  Returns (consolidated beyond round-off, beyond the series'
     range, not of positive volume, root unconverged) as 0/1.
     """
-    alpha, beta, kappa, inv_kappa, prefactor, g_crit, root_cube_crit, volume_limit, stiff_volume_limit = constants
+    (alpha, beta, kappa, inv_kappa, prefactor, g_crit, root_cube_crit, volume_limit, stiff_volume_limit,
+     transient_floor) = constants
     thickness = x[k + 1] - x[k]
     dv = v[k + 1] - v[k]
     ratio = thickness * work.inv_vol_crit[k]  # V/V_crit
@@ -148,7 +149,7 @@ def _update_element(k, x, v, elements, work, constants, dt, implicit_now, free, 
         step = planar_elastic_step(thickness, elements.mass[k], inv_kappa) if stiff else 1e300
     else:
         c2 = kappa * thickness / elements.mass[k] if stiff else 0.0
-        step = K._element_step(thickness, tangent / elements.mass[k], c2, 0.0, limit)
+        step = K._element_step(thickness, tangent / elements.mass[k], c2, 0.0, limit, transient_floor)
     magnitude = abs(rate)
     step = limit / magnitude if step * magnitude > limit else step  # at most ``limit`` volume change
     free_step = volume_limit * thickness / dv if dv > 0.0 else 1e300
@@ -240,7 +241,7 @@ def advance_planar_slug(materials, nodes, elements, bodies, gauges, records, wor
     wall_x = settings[K.S_WALL_X]
     n_bins = records.front_bins.shape[1]
     constants = (alpha, beta, kappa, inv_kappa, prefactor, g_crit, root_cube_crit, volume_limit,
-                 settings[K.S_STIFF_VOLUME_FRACTION] * volume_limit)
+                 settings[K.S_STIFF_VOLUME_FRACTION] * volume_limit, K.transient_step_floor(settings[K.S_DT_MIN], cfl))
     t = clock[K.C_TIME]
     dt_prev = clock[K.C_DT_PREV]
     steps = clock[K.C_STEPS]

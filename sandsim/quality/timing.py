@@ -33,6 +33,8 @@ alternating within each repeat, in this one process: the table then gives the
 ratio of the medians (this tree over the baseline) per case, steps and cost
 per element-step of both, and the median ratio.  Absolute times on a shared
 machine mean little; the ratio of two runs interleaved in one process does.
+The baseline is named by its git commit (``git describe``) where ``DIR`` is a
+checkout: an unbuilt checkout's package reports the installed sandsim's version.
 
 This is a measuring script, not a test: nothing is asserted about the times.
 
@@ -50,6 +52,7 @@ import json
 import os
 import platform
 import statistics
+import subprocess
 import sys
 import time
 
@@ -180,6 +183,22 @@ def bench(run, cases, repeats, out=sys.stdout):
     return dict(warmup=warmup, cases=rows, repeats=repeats)
 
 
+def tree_label(path, module):
+    """What the baseline in ``path`` is: its git commit when ``path`` is a checkout, else its package version.
+
+    A checkout that was never built has no recorded version of its own, and its package then reports
+    the installed sandsim's (importlib.metadata), another commit's; git says which commit it is.
+    """
+    try:
+        out = subprocess.run(["git", "-C", str(path), "describe", "--always", "--dirty", "--tags"],
+                             capture_output=True, text=True, timeout=30, check=False)
+    except (OSError, subprocess.SubprocessError):
+        out = None
+    if out is not None and out.returncode == 0 and out.stdout.strip():
+        return f"git {out.stdout.strip()}"
+    return f"sandsim {module.__version__}"
+
+
 def load_baseline(path):
     """The sandsim package in ``path`` (a checkout, or its ``sandsim`` folder) as module ``sandsim_baseline``."""
     import importlib.util
@@ -225,7 +244,7 @@ def bench_against(runs, cases, repeats, out=sys.stdout):
     return rows
 
 
-def print_comparison(rows, baseline_version, out=sys.stdout):
+def print_comparison(rows, baseline_label, out=sys.stdout):
     width = max(len("case"), *(len(r["case"]) for r in rows))
     head = (f"{'case':<{width}}  {'new/base':>8}  {'steps base':>10}  {'steps new':>9}  {'el base':>7}  "
             f"{'el new':>6}  {'ns base':>7}  {'ns new':>6}  {'/CFL base':>9}  {'/CFL new':>8}")
@@ -237,7 +256,7 @@ def print_comparison(rows, baseline_version, out=sys.stdout):
               f"{r['steps_over_cfl_minimum'][0]:>9.2f}  {r['steps_over_cfl_minimum'][1]:>8.2f}", file=out)
     print(file=out)
     ratios = [r["ratio"] for r in rows]
-    print(f"median ratio (this tree / baseline {baseline_version}): {statistics.median(ratios):.3f}; "
+    print(f"median ratio (this tree / baseline, {baseline_label}): {statistics.median(ratios):.3f}; "
           f"range {min(ratios):.3f}-{max(ratios):.3f}; ns = solver time per step per initial element; /CFL = steps "
           "over the CFL minimum (the dataset's steps_over_cfl_minimum)", file=out)
 
@@ -319,14 +338,15 @@ def main(argv=None):
         base = load_baseline(args.baseline)
         base_run = base.run_slug if args.scene == "slug" else base.run_charge
         base_cases = slug_cases(args.mesh) if args.scene == "slug" else charge_cases(args.mesh, base)
+        base_label = tree_label(args.baseline, base)
         print(f"sandsim bench {args.scene} ({args.mesh} meshes) against the baseline in {args.baseline} "
-              f"(sandsim {base.__version__}): {len(cases)} cases, {repeats} interleaved repeats each", flush=True)
+              f"({base_label}): {len(cases)} cases, {repeats} interleaved repeats each", flush=True)
         rows = bench_against((base_run, run), (base_cases, cases), repeats)
-        print_comparison(rows, base.__version__)
+        print_comparison(rows, base_label)
         if args.json:
             with open(args.json, "w") as fh:
-                json.dump(dict(scene=args.scene, mesh=args.mesh, baseline=args.baseline, machine=machine_info(),
-                               cases=rows), fh, indent=2, default=str)
+                json.dump(dict(scene=args.scene, mesh=args.mesh, baseline=args.baseline, baseline_label=base_label,
+                               machine=machine_info(), cases=rows), fh, indent=2, default=str)
         return 0
 
     machine = machine_info()

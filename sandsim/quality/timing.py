@@ -35,6 +35,10 @@ per element-step of both, and the median ratio.  Absolute times on a shared
 machine mean little; the ratio of two runs interleaved in one process does.
 The baseline is named by its git commit (``git describe``) where ``DIR`` is a
 checkout: an unbuilt checkout's package reports the installed sandsim's version.
+Of the two copies of the package, the one whose time loop is called second pays
+about 0.7 ms of numba dispatch per kernel call (the first 16-28 µs); the
+baseline is warmed up first, so this tree carries it: 14 % of a 5 ms run, under
+1 % of the default meshes' runs.
 
 This is a measuring script, not a test: nothing is asserted about the times.
 

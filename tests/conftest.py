@@ -5,8 +5,10 @@ import os
 from unittest import mock
 
 from hypothesis import settings
+from numba import njit
 
 from sandsim.solver import integrate
+from sandsim.solver import kernel as K
 
 # CI draws the same examples on every run (a failure there is reproducible and never a coin toss); locally
 # hypothesis keeps drawing new ones, which is how it finds corners.
@@ -24,3 +26,13 @@ def no_time_loop():
 
     with mock.patch.object(integrate, "compile_kernel", reached):
         yield
+
+
+@njit
+def element_stage(materials, nodes, elements, bodies, work, ledger, settings, x_new, dt, n_elements):
+    """The kernel's element stage on its own: the gas work volumes of the move to ``x_new`` over ``dt``
+    (from ``nodes.x`` at velocities ``nodes.v``), then the element update; returns its (status, dt_next).
+    The kernel's stages are compiled to be inlined into the time loop and cannot be called from Python."""
+    K.gas_work_volumes(materials, nodes, elements, bodies, work, False, dt)
+    nodes.x[:] = x_new
+    return K.update_elements(materials, nodes, elements, work, ledger, settings, dt, False, False, n_elements)

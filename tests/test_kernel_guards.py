@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from conftest import element_stage
 
 import sandsim
 from sandsim.materials.presets import GasParameters
@@ -25,10 +26,8 @@ def _update(mesh, x_new, dt):
     ledger = np.zeros(K.N_ENERGY)
     work = _work_arrays(mesh)
     mesh.nodes.v[:] = (np.asarray(x_new) - mesh.nodes.x) / dt
-    K.gas_work_volumes(mesh.materials, mesh.nodes, mesh.elements, mesh.bodies, work, False, dt)
-    mesh.nodes.x[:] = x_new
-    return K.update_elements(mesh.materials, mesh.nodes, mesh.elements, work, ledger, _settings_vector(mesh), dt,
-                             False, False, mesh.n_elements)[0]
+    return element_stage(mesh.materials, mesh.nodes, mesh.elements, mesh.bodies, work, ledger, _settings_vector(mesh),
+                         np.asarray(x_new, dtype=float), dt, mesh.n_elements)[0]
 
 
 def test_negative_gas_energy_is_caught():

@@ -6,6 +6,7 @@ to the same inputs.
 """
 
 import numpy as np
+from conftest import element_stage
 
 from sandsim.materials.granular import (
     bagnold_g,
@@ -30,10 +31,8 @@ def _step(mesh, dt, skip_free_flight=True):
     work = _work_arrays(mesh)  # from rest: v^{n-1/2} = 0
     x_new = mesh.nodes.x.copy()
     mesh.nodes.x[:] = x_new - dt * mesh.nodes.v
-    K.gas_work_volumes(mesh.materials, mesh.nodes, mesh.elements, mesh.bodies, work, False, dt)
-    mesh.nodes.x[:] = x_new
-    status, _ = K.update_elements(mesh.materials, mesh.nodes, mesh.elements, work, np.zeros(K.N_ENERGY), settings,
-                                  dt, False, False, mesh.n_elements)
+    status, _ = element_stage(mesh.materials, mesh.nodes, mesh.elements, mesh.bodies, work, np.zeros(K.N_ENERGY),
+                              settings, x_new, dt, mesh.n_elements)
     assert status == K.STATUS_RUNNING
 
 

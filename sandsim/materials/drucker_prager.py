@@ -62,8 +62,9 @@ there is no flow.
 Plastic work per unit volume is sigma_{n+1} : d eps^p = dlam sigma_hat_{n+1}
 (sigma_hat is homogeneous of degree one), which is >= 0.
 
-All kernels are ``numba.njit(cache=True)`` with scalar float arguments and
-no fastmath; ``check_dp_parameters`` is the Python-level validator.
+All kernels are compiled as the solver's time loops compile what they call
+(:data:`sandsim._jit.formula`), with scalar float arguments and no fastmath;
+``check_dp_parameters`` is the Python-level validator.
 """
 
 from __future__ import annotations
@@ -71,7 +72,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from .._jit import formula
 
 __all__ = [
     "dp_update",
@@ -85,7 +87,7 @@ __all__ = [
 # ---------------------------------------------------------------------------
 # scalar helpers
 # ---------------------------------------------------------------------------
-@njit(cache=True)
+@formula
 def _dp_solve_ratio(s_tr, log_a, m):
     """Solve ``a s**m + s = s_tr`` for ``s`` in ``(0, s_tr]`` (``s_tr > 0``, ``m >= 1``).
 
@@ -130,7 +132,7 @@ def _dp_solve_ratio(s_tr, log_a, m):
     return s, q
 
 
-@njit(cache=True)
+@formula
 def dp_effective_stress(sig_r, sig_t, friction):
     """Drucker--Prager effective stress sigma_hat, Eq. (B.4).
 
@@ -146,7 +148,7 @@ def dp_effective_stress(sig_r, sig_t, friction):
     return 0.0
 
 
-@njit(cache=True)
+@formula
 def dp_stored_energy(sig_r, sig_t, E, nu):
     """Elastic strain energy per unit volume of the isotropic law, Eq. (B.2).
 
@@ -160,7 +162,7 @@ def dp_stored_energy(sig_r, sig_t, E, nu):
     return 0.5 * sm * sm / K + se * se / (6.0 * G)
 
 
-@njit(cache=True)
+@formula
 def dp_wave_speed_modulus(E, nu):
     """Constrained (P-wave) modulus K + 4G/3 = E(1-nu)/((1+nu)(1-2nu)) of Eq. (B.2).
 
@@ -173,7 +175,7 @@ def dp_wave_speed_modulus(E, nu):
 # ---------------------------------------------------------------------------
 # stress update
 # ---------------------------------------------------------------------------
-@njit(cache=True)
+@formula
 def dp_update(d_r, d_t, dt, sig_r, sig_t, E, nu, sigma0, friction, eps_dot0, m_exp):
     """One time step of the visco-plastic Drucker--Prager law, Eqs. (B.1)--(B.5).
 

@@ -24,31 +24,32 @@ which is Eq. 3.23 with ε_m = ln(V/V0); ρ̄ = ρ̄_init V0/V above V_crit and
 import math
 
 import numpy as np
-from numba import njit
+
+from .._jit import formula, inlined_callable
 
 RHO_BAR_MAX = 0.74
 """Maximum (FCC) packing fraction of mono-sized spheres, Eq. 3.8."""
 
 
-@njit(cache=True)
+@formula
 def linear_concentration(rho_bar):
     """Bagnold's linear concentration λ = D/d, Eq. 3.8 (ρ̄_max = 0.74)."""
     return 1.0 / (np.cbrt(RHO_BAR_MAX / rho_bar) - 1.0)
 
 
-@njit(cache=True, inline="always")
+@inlined_callable
 def linear_concentration_from_root(root):
     """λ of Eq. 3.8 from root = (ρ̄_max/ρ̄)^{1/3}, for a caller that holds that cube root: 1/(root - 1)."""
     return 1.0 / (root - 1.0)
 
 
-@njit(cache=True, inline="always")
+@inlined_callable
 def bagnold_g(lam, prefactor):
     """g of Eq. 3.18 with f = eλ (Eq. 3.20): g = λ² · e ζ ρ D², ``prefactor`` from :func:`bagnold_prefactor`."""
     return lam * lam * prefactor
 
 
-@njit(cache=True)
+@formula
 def bagnold_prefactor(e, rho_s, diameter):
     """The part of g (Eq. 3.18) that does not depend on density: e ζ ρ D².
 
@@ -58,25 +59,25 @@ def bagnold_prefactor(e, rho_s, diameter):
     return e * zeta * rho_s * diameter * diameter
 
 
-@njit(cache=True)
+@formula
 def equivalent_strain_rate(d_r, d_t):
     """ε̇_e = sqrt(2/3 ε̇'_ij ε̇'_ij) (Eq. 3.13) for axisymmetric rates (d_r, d_t, d_t): 2/3 |d_r - d_t|."""
     return (2.0 / 3.0) * abs(d_r - d_t)
 
 
-@njit(cache=True)
+@formula
 def bagnold_flow_rate(d_r, d_t, d_kk, alpha, beta):
     """ε̇_f = α ε̇_e - β ε̇_m (Eq. 3.15); the Bagnold stress acts only while it is positive (Eq. 3.21)."""
     return alpha * equivalent_strain_rate(d_r, d_t) - beta * d_kk
 
 
-@njit(cache=True, inline="always")
+@inlined_callable
 def uniaxial_bagnold_factor(alpha, beta):
     """2α/3 + β: in uniaxial compression ε̇_f = (2α/3 + β)|ε̇| (Eqs. 3.13-3.15)."""
     return 2.0 * alpha / 3.0 + beta
 
 
-@njit(cache=True, inline="always")
+@inlined_callable
 def bagnold_tangent(g, alpha, beta, rate):
     """Upper bound on dσ_r/dε̇_r of Eq. 3.21 at strain-rate magnitude ``rate`` [Pa s].
 
@@ -87,7 +88,7 @@ def bagnold_tangent(g, alpha, beta, rate):
     return (4.0 / 3.0) * g * k * k * rate
 
 
-@njit(cache=True)
+@formula
 def bagnold_secant_viscosity(g, alpha, beta, rate):
     """Secant viscosity μ = σ_r/ε̇_r of Eq. 3.21 in uniaxial compression at ``rate`` < 0 [Pa s].
 
@@ -97,7 +98,7 @@ def bagnold_secant_viscosity(g, alpha, beta, rate):
     return (2.0 / 3.0) * g * k * k * (-rate)
 
 
-@njit(cache=True)
+@formula
 def bagnold_stress(d_r, d_t, g, alpha, beta):
     """Bagnold micro-inertial stress for axisymmetric principal strain rates.
 
@@ -139,7 +140,7 @@ def bagnold_stress(d_r, d_t, g, alpha, beta):
     return sig_r, sig_t, power, tangent
 
 
-@njit(cache=True, inline="always")
+@inlined_callable
 def uniaxial_bagnold_stress(rate, g, alpha, beta):
     """Eq. 3.21 in uniaxial strain (ε̇_r = ``rate``, ε̇_θ = 0) in closed form, with no division.
 
@@ -163,7 +164,7 @@ def uniaxial_bagnold_stress(rate, g, alpha, beta):
     return sig_r, sig_t, mu, bagnold_tangent(g, alpha, beta, magnitude)
 
 
-@njit(cache=True)
+@formula
 def log_ratio(y):
     """ln(y) for a positive ratio y, cheap near y = 1.
 
@@ -183,7 +184,7 @@ LOG_SERIES_LOWEST_RATIO = (1.0 - LOG_SERIES_RADIUS) / (1.0 + LOG_SERIES_RADIUS)
 """The smallest y = V/V_crit for which :func:`consolidation_stress_near_critical` holds (about 0.852)."""
 
 
-@njit(cache=True, inline="always")
+@inlined_callable
 def log_ratio_series(y):
     """The series of :func:`log_ratio`, 2 atanh(u) through u^9, with no branch: exact to 1e-12 only where
     |u| = |y - 1|/(y + 1) < ``LOG_SERIES_RADIUS``."""
@@ -192,7 +193,7 @@ def log_ratio_series(y):
     return 2.0 * u * (1.0 + u2 * (1.0 / 3.0 + u2 * (0.2 + u2 * (1.0 / 7.0 + u2 * (1.0 / 9.0)))))
 
 
-@njit(cache=True)
+@formula
 def consolidation_stress(volume, volume_crit, kappa):
     """Elastic consolidation stress, Eq. 3.23 (isotropic, zero shear modulus).
 
@@ -201,7 +202,7 @@ def consolidation_stress(volume, volume_crit, kappa):
     return consolidation_stress_at_ratio(volume / volume_crit, kappa)
 
 
-@njit(cache=True)
+@formula
 def consolidation_stress_at_ratio(volume_ratio, kappa):
     """Eq. 3.23 as a function of y = V/V_crit: κ ln y below 1, else 0 (for a caller that holds 1/V_crit)."""
     if volume_ratio >= 1.0:
@@ -209,14 +210,14 @@ def consolidation_stress_at_ratio(volume_ratio, kappa):
     return kappa * log_ratio(volume_ratio)
 
 
-@njit(cache=True, inline="always")
+@inlined_callable
 def consolidation_stress_near_critical(volume_ratio, kappa):
     """:func:`consolidation_stress_at_ratio` with no branch to the library log, for a vectorised loop: equal to it
     (to 1e-12) for y = V/V_crit above ``LOG_SERIES_LOWEST_RATIO``; below that, use it instead."""
     return kappa * log_ratio_series(volume_ratio) if volume_ratio < 1.0 else 0.0
 
 
-@njit(cache=True)
+@formula
 def consolidation_energy(volume, volume_crit, kappa):
     """Elastic energy stored by Eq. 3.23 [J per unit mesh measure].
 
@@ -232,7 +233,7 @@ def critical_volume_ratio(rho_bar_init, rho_bar_crit):
     return rho_bar_init / rho_bar_crit
 
 
-@njit(cache=True)
+@formula
 def relative_density(volume, volume0, rho_bar_init, rho_bar_crit):
     """Relative density from the volumetric strain, Eq. 3.24."""
     rho_bar = rho_bar_init * volume0 / volume

@@ -10,22 +10,22 @@ whose work p_a ΔV appears as its own term in the energy balance.
 
 import math
 
-from numba import njit
+from .._jit import formula
 
 
-@njit(cache=True)
+@formula
 def gas_pressure(density, specific_energy, gamma):
     """Gas pressure p_gas = (γ - 1) ρ E [Pa] (Eq. 5.1 before the p_a offset)."""
     return (gamma - 1.0) * density * specific_energy
 
 
-@njit(cache=True)
+@formula
 def gas_sound_speed_squared(specific_energy, gamma):
     """Adiabatic sound speed squared c² = γ p/ρ = γ (γ - 1) E [m2 s-2]."""
     return gamma * (gamma - 1.0) * specific_energy
 
 
-@njit(cache=True)
+@formula
 def gas_energy_update(energy, pressure_old, q, volume_old, volume_new, mass, gamma):
     """Time-centred adiabatic energy update (Eq. 5.2 in the form dE = -(p + q) dV/M).
 
@@ -40,7 +40,7 @@ def gas_energy_update(energy, pressure_old, q, volume_old, volume_new, mass, gam
     return numerator / (1.0 + 0.5 * (gamma - 1.0) * dv / volume_new)
 
 
-@njit(cache=True)
+@formula
 def gas_energy_from_work(energy, pressure, q, work_volume, mass):
     """Eq. 5.2 as the work the gas's stress did on its nodes: E_new = E - (p + q) ΔV_w / M.
 

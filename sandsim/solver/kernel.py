@@ -94,8 +94,7 @@ are failures and carry a message in ``STATUS_MESSAGES``.
 import math
 from collections import namedtuple
 
-from numba import njit
-
+from .._jit import called, inlined, inlined_callable, time_loop
 from ..materials.drucker_prager import dp_update
 from ..materials.granular import (
     bagnold_flow_rate,
@@ -315,24 +314,14 @@ the cube root (ρ̄_max/ρ̄)^{1/3} of the last step, g (Eq. 3.18) at the curren
 # small pieces
 # =============================================================================
 
-cold_stage = njit(cache=True, _nrt=False, error_model="numpy")
-"""The decorator of the stages the loop runs only in some scenes or seldom (the
-implicit Bagnold solve, a movable target, a merge, a snapshot): each is a
-function of its own that the loop calls, where every other stage is inlined
-into it.  Inlined, they made the general loop take half as long again to
-compile (59 s against 38 s; the planar slug's loop, which shares the
-snapshot, 46 s against 28 s); a call costs nothing in a step that does not
-make it.  Compiled as the loop is: no reference counting, IEEE division."""
-
-
-@njit(cache=True, inline="always")
+@inlined
 def _element_volume(xa, xb, spherical):
     if spherical:
         return (xb * xb * xb - xa * xa * xa) / 3.0
     return xb - xa
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _mid_step_rates(xa, xb, va, vb, dt, spherical):
     """Volume and strain rates at the mid-step configuration (the compatible discretisation).
 
@@ -351,25 +340,25 @@ def _mid_step_rates(xa, xb, va, vb, dt, spherical):
     return vol_mid, d_kk, d_t, d_kk - 2.0 * d_t
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _artificial_viscosity(rho, c, dv, q_lin, q_quad):
     """von Neumann-Richtmyer + Landshoff q = ρ (C_Q Δv² - C_L c Δv) for Δv < 0 (a pressure)."""
     return rho * (q_quad * dv * dv - q_lin * c * dv)
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _viscous_speed(c, dv, q_lin, q_quad):
     """The artificial-viscosity part of a in the step formula: C_L c + 2 C_Q |Δv| (Δv < 0)."""
     return q_lin * c - 2.0 * q_quad * dv
 
 
-@njit(cache=True, inline="always")
+@inlined_callable
 def stable_step(length, visc_a, c2):
     """The step formula Δt = Δr / (a + sqrt(a² + c²)) (``length`` may carry the CFL factor)."""
     return length / (visc_a + math.sqrt(visc_a * visc_a + c2))
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _element_g(materials, m, vol, vol0):
     """g of Eq. 3.18 at the element's relative density (Eq. 3.24); consolidated: the tabled g at ρ̄_crit."""
     if vol < vol0 * materials[m, M_CRIT_RATIO]:
@@ -378,26 +367,26 @@ def _element_g(materials, m, vol, vol0):
     return bagnold_g(linear_concentration(rho_bar), materials[m, M_G_PREFACTOR])
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _interface_nodes(bdy, elements, bodies):
     """The outer node of body ``bdy`` and the inner node of body ``bdy + 1`` (a contact pair)."""
     return elements.left[bodies.last_el[bdy]] + 1, elements.left[bodies.first_el[bdy + 1]]
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _implicit_on(settings, bodies):
     """Whether the Bagnold stress is implicit: asked for, planar and one body."""
     return settings[S_IMPLICIT_BAGNOLD] != 0.0 and settings[S_SPHERICAL] == 0.0 and bodies.first_el.shape[0] == 1
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _refresh_inverse_masses(nodes, n_nodes):
     """1/m of the first ``n_nodes`` nodes (after the masses changed)."""
     for i in range(n_nodes):
         nodes.inv_mass[i] = 1.0 / nodes.mass[i]
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _deposit(bins, row, t0, t1, t_bin, rate):
     """Add ∫ rate dt over [t0, t1] to the bins it overlaps (no aliasing)."""
     k0 = int(t0 / t_bin)
@@ -419,7 +408,7 @@ def _deposit(bins, row, t0, t1, t_bin, rate):
 # =============================================================================
 
 
-@njit(cache=True, inline="always")
+@inlined
 def compute_forces(nodes, elements, n_el, spherical, implicit):
     """Nodal forces from element stresses, compatible with the strain rates (module docstring).
 
@@ -449,7 +438,7 @@ def compute_forces(nodes, elements, n_el, spherical, implicit):
             force[a] += s_r
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _predicted_viscous_step(dt, cfl, nodes, elements, materials, acc, n_el):
     """Shorten ``dt`` where the coming step will itself create a fast compression.
 
@@ -487,7 +476,7 @@ def _predicted_viscous_step(dt, cfl, nodes, elements, materials, acc, n_el):
     return dt
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _coming_accelerations(nodes, elements, bodies, acc, n_nodes):
     """Accelerations the coming step will see; touching contact pairs move together."""
     force = nodes.force
@@ -500,7 +489,7 @@ def _coming_accelerations(nodes, elements, bodies, acc, n_nodes):
             acc[ib] = acc[ia]
 
 
-@njit(cache=True, inline="always")
+@inlined
 def step_size(materials, nodes, elements, bodies, work, settings, t, dt_prev, n_el, n_bins):
     """The global step: CFL × min_j Δt_j (the step formula, module docstring), growth-limited.
 
@@ -532,7 +521,7 @@ def step_size(materials, nodes, elements, bodies, work, settings, t, dt_prev, n_
     return STATUS_RUNNING, dt
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _limits_reached(settings, t, steps):
     """``STATUS_TIME_LIMIT`` at t_end, ``STATUS_STEP_LIMIT`` at max_steps, else ``STATUS_RUNNING``."""
     if t >= settings[S_T_END]:
@@ -547,7 +536,7 @@ def _limits_reached(settings, t, steps):
 # =============================================================================
 
 
-@njit(cache=True, inline="always")
+@inlined
 def update_momentum(nodes, elements, bodies, work, settings, dt_avg, n_nodes, keep_v_old):
     """Central-difference momentum update v^{n+1/2} = v^{n-1/2} + Δt_avg F/m (fixed nodes stay at rest).
 
@@ -573,7 +562,7 @@ def update_momentum(nodes, elements, bodies, work, settings, dt_avg, n_nodes, ke
             v[i] += dt_avg * nodes.force[i] * nodes.inv_mass[i]
 
 
-@njit(cache=True, inline="always")
+@inlined
 def gas_work_volumes(materials, nodes, elements, bodies, work, spherical, dt_avg):
     """The volume change ΔV_w through which each gas element's stress moved its nodes in this momentum update.
 
@@ -603,7 +592,7 @@ def gas_work_volumes(materials, nodes, elements, bodies, work, spherical, dt_avg
                 work.gas_work_volume[k] = dt_avg * (vb - va)
 
 
-@njit(cache=True, inline="always")
+@inlined
 def move_nodes(nodes, dt, n_nodes):
     """Positions x^{n+1} = x^n + Δt v^{n+1/2}."""
     for i in range(n_nodes):
@@ -615,7 +604,7 @@ def move_nodes(nodes, dt, n_nodes):
 # =============================================================================
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _onset_viscosity(v_star, nodes, elements, materials, n_el, all_elements):
     """Give elements that start compressing in this step their Bagnold viscosity now.
 
@@ -646,7 +635,7 @@ def _onset_viscosity(v_star, nodes, elements, materials, n_el, all_elements):
         mu[k] = bagnold_secant_viscosity(g, materials[m, M_ALPHA], materials[m, M_BETA], rate)
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _implicit_bagnold_velocities(nodes, mu, work, n_el, dt_avg, held_node, held_v):
     """Velocities with the Bagnold stress implicit: m (v - v*)/Δt = Σ ±μ (v_b - v_a)/h (planar, one body).
 
@@ -694,7 +683,7 @@ def _implicit_bagnold_velocities(nodes, mu, work, n_el, dt_avg, held_node, held_
         v[i] = tri_d[i] - tri_c[i] * v[i + 1]
 
 
-@cold_stage
+@called
 def implicit_bagnold(materials, nodes, elements, records, work, settings, dt, dt_avg, n_el):
     """The Bagnold stress (Eqs. 3.15-3.21) implicit in the velocity update, with the wall's hold and release.
 
@@ -734,7 +723,7 @@ def implicit_bagnold(materials, nodes, elements, records, work, settings, dt, dt
             v[wall_node] = v_held - reaction * dt_avg / nodes.mass[wall_node]
 
 
-@cold_stage
+@called
 def book_implicit_bagnold_work(nodes, elements, work, ledger, dt_avg, n_el):
     """Energy the implicit viscous forces removed in this step (Eq. 3.21's dissipation).
 
@@ -757,7 +746,7 @@ def book_implicit_bagnold_work(nodes, elements, work, ledger, dt_avg, n_el):
 # =============================================================================
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _apply_pair_contact(ia, ib, nodes, dt, va_old, vb_old, ledger):
     """Kinematic, momentum-conserving, compression-only contact of node ia (inside) and ib (outside).
 
@@ -782,7 +771,7 @@ def _apply_pair_contact(ia, ib, nodes, dt, va_old, vb_old, ledger):
     return True
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _book_wall_impulse(records, settings, t, dt, impulse):
     """The wall record of one step's contact impulse: first arrest, bins, total, true peaks, last push."""
     wall = records.wall
@@ -804,7 +793,7 @@ def _book_wall_impulse(records, settings, t, dt, impulse):
         wall[W_LEAVE_T] = t + dt  # the last time the wall was pushed
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _apply_wall_contact(nodes, records, work, ledger, settings, t, dt):
     """Kinematic contact of the wall node with the rigid wall at ``S_WALL_X``.
 
@@ -832,7 +821,7 @@ def _apply_wall_contact(nodes, records, work, ledger, settings, t, dt):
     _book_wall_impulse(records, settings, t, dt, impulse)
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _target_face_x(records, settings, dt):
     """Where the wall node is stopped this step: the rigid wall, or the front face moved on at its velocity."""
     wall = records.wall
@@ -841,7 +830,7 @@ def _target_face_x(records, settings, dt):
     return settings[S_WALL_X]
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _contact_impulse(x_n, v_n, m_n, x_face, v_face, m_face, dt):
     """Impulse of a kinematic, compression-only contact of a node with a face of mass ``m_face`` (>= 0).
 
@@ -853,7 +842,7 @@ def _contact_impulse(x_n, v_n, m_n, x_face, v_face, m_face, dt):
     return (v_n - v_face - (x_face - x_n) / dt) / (1.0 / m_n + 1.0 / m_face)
 
 
-@cold_stage
+@called
 def _apply_target_contact(nodes, records, work, ledger, settings, t, dt):
     """Contact of the wall node with a movable target, and the target's own step (momentum-exact).
 
@@ -991,7 +980,7 @@ def _apply_target_contact(nodes, records, work, ledger, settings, t, dt):
     _deposit(bins, 1 + TR_FRONT_U, t, t + dt, t_bin, wall[W_FRONT_U])
 
 
-@njit(cache=True, inline="always")
+@inlined
 def apply_contacts(nodes, elements, bodies, records, work, ledger, settings, t, dt):
     """Kinematic momentum-conserving contacts: body interfaces, then the rigid wall or the movable target."""
     for bdy in range(bodies.first_el.shape[0] - 1):
@@ -1009,7 +998,7 @@ def apply_contacts(nodes, elements, bodies, records, work, ledger, settings, t, 
 # =============================================================================
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _update_gas(materials, m, vol, kin, old, work_volume):
     """Ideal gas, Eqs. 5.1-5.2: the energy-conserving energy update and the pressure; scalars in, scalars out.
 
@@ -1045,7 +1034,7 @@ def _update_gas(materials, m, vol, kin, old, work_volume):
     return STATUS_RUNNING, e_half, p_new, c2, visc_a, q
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _dynamic_stress(materials, m, vol, vol0, kin):
     """Bagnold dynamic stress, Eqs. 3.13-3.21, at the mid-step rates: (σ_r, σ_t, tangent), zero unless ε̇_f > 0."""
     d_kk, d_t, d_r = kin[1], kin[2], kin[3]
@@ -1058,7 +1047,7 @@ def _dynamic_stress(materials, m, vol, vol0, kin):
     return 0.0, 0.0, 0.0
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _consolidation(materials, m, vol, vol0, kin, dt, sig_consolidation):
     """Consolidation stress (elastic Eq. 3.23, or Drucker-Prager App. B1) and the wave modulus for the step.
 
@@ -1098,7 +1087,7 @@ def _consolidation(materials, m, vol, vol0, kin, dt, sig_consolidation):
     return consolidated, active, sig_r, sig_t, modulus, plastic_work
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _sand_viscosity_and_speed(materials, m, rho_mix, c2, dv):
     """Artificial viscosity q and its step term in the sand (VNR + Landshoff, only where asked for)."""
     q_lin = materials[m, M_Q_LINEAR]
@@ -1109,7 +1098,7 @@ def _sand_viscosity_and_speed(materials, m, rho_mix, c2, dv):
     return 0.0, 0.0
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _element_step(thickness, visc_a, c2, rate, limit, floor=0.0):
     """One element's stable step: the step formula (at least ``floor``), then at most ``limit`` volume change."""
     step = stable_step(thickness, visc_a, c2) if (visc_a > 0.0 or c2 > 0.0) else 1e300
@@ -1124,7 +1113,7 @@ TRANSIENT_FLOOR_FACTOR = 4.0
 """The impact transient's explicit viscous limit holds down to this × dt_min / CFL (:func:`transient_step_floor`)."""
 
 
-@njit(cache=True)
+@inlined_callable
 def transient_step_floor(dt_min, cfl):
     """The smallest element step the impact transient of an implicit run asks for: 4 dt_min / CFL.
 
@@ -1138,7 +1127,7 @@ def transient_step_floor(dt_min, cfl):
     return TRANSIENT_FLOOR_FACTOR * dt_min / cfl
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _update_granular(materials, m, vol, kin, old, dt, implicit_now):
     """Granular sand, Eq. 3.22: Bagnold dynamic stress plus consolidation stress, q and the step terms.
 
@@ -1167,7 +1156,7 @@ def _update_granular(materials, m, vol, kin, old, dt, implicit_now):
     return (sig_r, sig_t), dynamic, (sc_r, sc_t, plastic_work), (consolidated, active, c2, visc_a, q)
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _book_granular_work(ledger, kin, dt, implicit, dynamic_old, q_old):
     """Dissipation in the sand: the work of the Bagnold stress and q actually applied during this step.
 
@@ -1181,7 +1170,7 @@ def _book_granular_work(ledger, kin, dt, implicit, dynamic_old, q_old):
     ledger[E_VISCOSITY_SAND] += -q_old * d_kk * vol_mid * dt
 
 
-@njit(cache=True, inline="always")
+@inlined
 def update_elements(materials, nodes, elements, work, ledger, settings, dt, implicit, implicit_now, n_el):
     """Strain rates (compatible spherical discretisation), constitutive update and stable step of every element.
 
@@ -1262,7 +1251,7 @@ def update_elements(materials, nodes, elements, work, ledger, settings, dt, impl
 # =============================================================================
 
 
-@cold_stage
+@called
 def _merge_elements(materials, nodes, elements, bodies, gauges, ledger, k, n_el):
     """Merge element k with element k+1 (same body), removing their shared node.
 
@@ -1303,7 +1292,7 @@ def _merge_elements(materials, nodes, elements, bodies, gauges, ledger, k, n_el)
     _close_gaps(nodes, elements, bodies, gauges, k, n_el)
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _merge_node(nodes, n, share_a):
     """Give node n's mass and momentum to its neighbours (``share_a`` to the inner one); return the KE lost.
 
@@ -1328,7 +1317,7 @@ def _merge_node(nodes, n, share_a):
     return ke_before - ke_after
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _close_gaps(nodes, elements, bodies, gauges, k, n_el):
     """After merging k and k+1: elements after k+1 shift down by one, nodes after the shared one by one."""
     el = elements
@@ -1360,7 +1349,7 @@ def _close_gaps(nodes, elements, bodies, gauges, k, n_el):
             gauges.state[G_CURSOR, g] -= 1
 
 
-@njit(cache=True, inline="always")
+@inlined
 def merge_thin_elements(materials, nodes, elements, bodies, gauges, ledger, settings, t, n_el):
     """Merge each element whose CFL × stable step fell below the merge floor into a neighbour of its body.
 
@@ -1405,7 +1394,7 @@ def merge_thin_elements(materials, nodes, elements, bodies, gauges, ledger, sett
 # =============================================================================
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _gauge_element(r_g, x, left, k_first, k_last, cursor):
     """Element of a body containing radius r_g (searching from a cursor), or -1."""
     if r_g < x[left[k_first]] or r_g > x[left[k_last] + 1]:
@@ -1418,7 +1407,7 @@ def _gauge_element(r_g, x, left, k_first, k_last, cursor):
     return k
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _gauge_sample(materials, nodes, elements, bodies, gauges, settings, gi, n_el):
     """What gauge ``gi`` sees: (element or -1, first element of its body, mass inside r_g, velocity, p_s).
 
@@ -1467,7 +1456,7 @@ def _gauge_sample(materials, nodes, elements, bodies, gauges, settings, gi, n_el
     return k, k_first, gauges.state[G_MASS_INSIDE, gi], 0.0, 0.0
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _gauge_peaks(state, gi, t, p_s, p_d):
     """Keep the largest p_s and p_d seen at gauge ``gi`` with their times (every step, not bin averages)."""
     if p_s > state[G_PS_PEAK, gi]:
@@ -1478,7 +1467,7 @@ def _gauge_peaks(state, gi, t, p_s, p_d):
         state[G_PD_PEAK_T, gi] = t
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _air_phases(state, gi, t, dt, p_s, flux, p_ambient):
     """An air gauge's phases: arrival (overpressure first above 1e-3 p_a), positive phase to the first zero
     crossing (exact side-on impulse), negative phase to the second; the stagnation impulse of Eq. 5.7
@@ -1503,7 +1492,7 @@ def _air_phases(state, gi, t, dt, p_s, flux, p_ambient):
             state[G_I_SO_NEGATIVE, gi] += p_s * dt
 
 
-@njit(cache=True, inline="always")
+@inlined
 def record_gauges(materials, nodes, elements, bodies, gauges, settings, t_old, dt, n_el):
     """Eulerian stations: the momentum that crosses r_g in the step is Δm v_g plus p_s Δt (Eqs. 5.3-5.7).
 
@@ -1552,7 +1541,7 @@ def record_gauges(materials, nodes, elements, bodies, gauges, settings, t_old, d
                 state[G_T_DEPARTURE, gi] = t
 
 
-@cold_stage
+@called
 def _snapshot(materials, nodes, elements, records, t, n_el):
     """Profiles at time t on the original elements: relative density (sand, Eq. 3.24) or density (gas)."""
     s = records.snap_count[0]
@@ -1575,7 +1564,7 @@ def _snapshot(materials, nodes, elements, records, t, n_el):
     records.snap_count[0] = s + 1
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _air_shock_radius(nodes, elements, k_first, k_last):
     """The air shock: centre of the element of peak gas pressure."""
     p_best = -1.0
@@ -1587,7 +1576,7 @@ def _air_shock_radius(nodes, elements, k_first, k_last):
     return r_best
 
 
-@njit(cache=True, inline="always")
+@inlined
 def record_fronts(materials, nodes, elements, bodies, records, settings, t_old, t, n_el):
     """Fronts (gas edge, trailing and leading edge of the outer body, air shock) at the end of each completed bin,
     and a snapshot every ``S_SNAP_EVERY`` bins."""
@@ -1613,7 +1602,7 @@ def record_fronts(materials, nodes, elements, bodies, records, settings, t_old, 
             _snapshot(materials, nodes, elements, records, t, n_el)
 
 
-@njit(cache=True, inline="always")
+@inlined
 def record_step(materials, nodes, elements, bodies, gauges, records, settings, t_old, dt, n_el):
     """All records of the step from ``t_old`` to ``t_old + dt``: the wall's second-node time, gauges, fronts
     and snapshots."""
@@ -1633,7 +1622,7 @@ def record_step(materials, nodes, elements, bodies, gauges, records, settings, t
 # =============================================================================
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _gone_or_at_rest(materials, nodes, elements, settings, steps, any_active, n_el, n_nodes, v_face):
     """The slug has left a face moving at ``v_face`` (nothing consolidated, momentum toward it below
     ``S_REST_MOMENTUM``) or rests on it (kinetic energy relative to it + stored energy below ``S_REST_ENERGY``,
@@ -1660,7 +1649,7 @@ def _gone_or_at_rest(materials, nodes, elements, settings, steps, any_active, n_
     return False
 
 
-@cold_stage
+@called
 def _target_slug_done(materials, nodes, elements, records, settings, steps, any_active, n_el, n_nodes):
     """:func:`_slug_done` for a movable target: the same tests in the front face's frame, once the target is quiet.
 
@@ -1689,7 +1678,7 @@ def _target_slug_done(materials, nodes, elements, records, settings, steps, any_
     return _gone_or_at_rest(materials, nodes, elements, settings, steps, any_active, n_el, n_nodes, v_f)
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _slug_done(materials, nodes, elements, records, settings, steps, any_active, n_el, n_nodes):
     """The slug has left the target for good, or has come to rest on it.
 
@@ -1709,7 +1698,7 @@ def _slug_done(materials, nodes, elements, records, settings, steps, any_active,
     return _gone_or_at_rest(materials, nodes, elements, settings, steps, any_active, n_el, n_nodes, 0.0)
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _every_gauge(gauges, row, undone):
     """Whether no gauge still holds ``undone`` in state row ``row`` (a negative time, or 0 for a flag)."""
     for gi in range(gauges.r.shape[0]):
@@ -1719,7 +1708,7 @@ def _every_gauge(gauges, row, undone):
     return True
 
 
-@njit(cache=True, inline="always")
+@inlined
 def stop_test(materials, nodes, elements, gauges, records, settings, steps, any_active, n_el, n_nodes):
     """The scene's stop criterion (``S_STOP_MODE``): ``STATUS_DONE`` once met, else ``STATUS_RUNNING``.
 
@@ -1741,7 +1730,7 @@ def stop_test(materials, nodes, elements, gauges, records, settings, steps, any_
     return STATUS_DONE if done else STATUS_RUNNING
 
 
-@njit(cache=True, inline="always")
+@inlined
 def nan_guard(nodes, steps, n_nodes):
     """Every 256 steps, a cheap finiteness check of the nodal state: ``STATUS_NAN`` or ``STATUS_RUNNING``."""
     if steps % 256.0 == 0.0:
@@ -1756,7 +1745,7 @@ def nan_guard(nodes, steps, n_nodes):
 # =============================================================================
 
 
-@njit(cache=True, _nrt=False, error_model="numpy")
+@time_loop
 def advance(materials, nodes, elements, bodies, gauges, records, work, settings, clock, ledger):
     """Advance the solution until a stop criterion, the time limit, a full buffer or the end of a slice.
 
@@ -1767,8 +1756,8 @@ def advance(materials, nodes, elements, bodies, gauges, records, work, settings,
     back (for an interrupt, a wall-clock limit, progress).
 
     One step is the sequence of stages in the module docstring; every stage
-    is inlined here (``inline="always"``) but the seldom-run ones
-    (:data:`cold_stage`), which it calls.  The loop is compiled without
+    is inlined here (:data:`sandsim._jit.inlined`) but the seldom-run ones
+    (:data:`sandsim._jit.called`), which it calls.  The loop is compiled without
     numba's reference-counting runtime (``_nrt=False``): it allocates nothing
     (all buffers come from the caller, who holds them for the call), and
     with reference counting every array taken out of a state structure in an

@@ -34,8 +34,8 @@ scene is not this one, :func:`applies` says so and the general loop runs;
 import math
 
 import numpy as np
-from numba import njit
 
+from .._jit import inlined, inlined_callable, time_loop
 from ..materials.granular import (
     LOG_SERIES_LOWEST_RATIO,
     RHO_BAR_MAX,
@@ -73,7 +73,7 @@ def applies(problem):
     return problem.stop_mode in (K.STOP_SLUG, K.STOP_TIME)
 
 
-@njit(cache=True, inline="always")
+@inlined
 def planar_elastic_step(thickness, mass, inv_modulus):
     """The elastic step Δx/c of a planar element, c² = modulus Δx/M: sqrt(Δx M / modulus), no division."""
     return math.sqrt(thickness * mass * inv_modulus)
@@ -83,7 +83,7 @@ ROOT_TOLERANCE = 1e-13
 """|s³ - a|/a above which a refined cube root counts as unconverged and is redone from the exact root."""
 
 
-@njit(cache=True, inline="always")
+@inlined_callable
 def refined_cube_root(a, guess):
     """a^{1/3} by three Halley steps s ← s (s³ + 2a)/(2s³ + a) from ``guess``; returns (s, s³/a - 1).
 
@@ -98,7 +98,7 @@ def refined_cube_root(a, guess):
     return s, s * s * s - a
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _smallest(values, n, start):
     """min(start, values[:n]) with four running minima, so that the comparisons do not wait on each other."""
     m0 = start
@@ -116,7 +116,7 @@ def _smallest(values, n, start):
     return min(min(m0, m1), min(m2, m3))
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _update_element(k, x, v, elements, work, constants, dt, implicit_now, free, guess):
     """One element's stresses, viscosity and stable step from the new positions and velocities.
 
@@ -165,7 +165,7 @@ def _update_element(k, x, v, elements, work, constants, dt, implicit_now, free, 
             0 if thickness > 0.0 else 1, 0 if abs(residual) <= ROOT_TOLERANCE * a else 1)
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _update_elements(x, v, elements, work, constants, dt, implicit_now, skip_free_flight, n_el):
     """:func:`_update_element` for every element, as one vectorisable loop; returns the summed counts.
 
@@ -189,7 +189,7 @@ def _update_elements(x, v, elements, work, constants, dt, implicit_now, skip_fre
     return n_active, n_deep, n_bad, n_root
 
 
-@njit(cache=True, inline="always")
+@inlined
 def _repair(x, v, elements, work, constants, dt, implicit_now, n_el, n_deep, n_root):
     """What the vectorised update leaves: roots that did not converge (redone from the exact root) and
     consolidation beyond the series' range (the library log, Eq. 3.23)."""
@@ -209,7 +209,7 @@ def _repair(x, v, elements, work, constants, dt, implicit_now, n_el, n_deep, n_r
             elements.sig_t[k] = elements.sig_dynamic_t[k] + s_con
 
 
-@njit(cache=True, _nrt=False, error_model="numpy")
+@time_loop
 def advance_planar_slug(materials, nodes, elements, bodies, gauges, records, work, settings, clock, ledger):
     """:func:`kernel.advance` for the planar slug (module docstring): same arguments, statuses and state."""
     x, v, mass, inv_mass, force = nodes.x, nodes.v, nodes.mass, nodes.inv_mass, nodes.force

@@ -70,7 +70,7 @@ exit status: 0 written, 1 scene unavailable or output not writable,
 2 bad input (also a run too large to finish within the limits), 3 solver
 failure or --time-limit passed, 130 interrupted (Ctrl-C stops a run within
 about a second; no output file is written on failure).  The first run in a fresh
-environment compiles the solver (about 40 s, announced on stderr); set
+environment compiles the solver (about 20 s, announced on stderr); set
 NUMBA_CACHE_DIR to a writable folder to keep the compiled code between runs.
 Without --out, a run writes slug_rho<R>_e<E>_v<V>.nc or charge_<shell>.nc in
 the working directory; --out must end in .nc.

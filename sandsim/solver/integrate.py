@@ -269,9 +269,9 @@ class Problem:
         return vec
 
 
-COMPILE_NOTICE_SECONDS = 40
-"""About how long the first compilation of a time loop takes on a slow 2-core machine [s] (the general loop 38 s,
-the planar slug's 28 s)."""
+COMPILE_NOTICE_SECONDS = 20
+"""About how long the first compilation of a time loop takes on a 2-core machine [s] (the general loop 15-16 s,
+the planar slug's 10 s)."""
 
 compile_notice = None
 """Called with a one-line message before the kernel is compiled (None: silent).

@@ -255,3 +255,40 @@ def test_peaks_are_sampled_every_step(runs, shell):
     if shell != "bare":
         assert np.all(ds.t_p_d_peak.values >= ds.t_arrival.values)
         assert np.all(ds.t_p_d_peak.values <= ds.t_departure.values + ds.attrs["t_bin"])
+
+
+@pytest.mark.parametrize("shell", ["bare", "dry"])
+def test_a_record_that_ends_before_the_load_reports_nan(runs, shell):
+    """stop="time" with the load past the first gauge only (bare: 0.12 ms, the shock's positive phase at 0.1 m
+    not over; dry: 0.5 ms, the sand arrived at 0.1 m, not departed): the gauges it has not reached report NaN,
+    never a time of -1 s, a round-off "peak" or an impulse from an arrival that has not happened; the first
+    gauge reports the full run's arrival (and the bare charge's peak, which it has passed): the same steps up
+    to then, to 1e-9; its unfinished phase is integrated to the end of the record, less than the full run's."""
+    t_end = 1.2e-4 if shell == "bare" else 5e-4
+    ds = sandsim.run_charge(shell=shell, standoffs=STANDOFFS, stop="time", t_end=t_end, n_snapshots=0)
+    full = runs[shell]
+    reached = np.isfinite(ds.t_arrival.values)
+    assert list(reached) == [True, False, False]
+    assert np.all(full.t_arrival.values[~reached] > t_end)
+    for name, var in ds.data_vars.items():
+        if var.dims != ("standoff",):
+            continue
+        if var.attrs["units"] == "s":
+            assert not np.any(var.values < 0.0), (name, var.values)
+        if name.startswith(("t_", "p_", "i_", "I_")) and name != "I_s_tail":
+            assert np.all(np.isnan(var.values[~reached])), (name, var.values)
+    np.testing.assert_allclose(ds.t_arrival.values[0], full.t_arrival.values[0], rtol=1e-9)
+    if shell == "bare":
+        assert np.isnan(ds.t_positive_end.values[0]) and 0.0 < ds.i_so.values[0] < full.i_so.values[0]
+        for name in ("t_so_arrival", "p_so_peak", "t_p_so_peak"):
+            np.testing.assert_allclose(ds[name].values[0], full[name].values[0], rtol=1e-9, err_msg=name)
+    else:
+        assert np.isnan(ds.t_departure.values[0]) and 0.0 < ds.I_s.values[0] < full.I_s.values[0]
+
+
+def test_a_bare_record_that_ends_before_any_arrival():
+    """The shock reaches no gauge by 20 µs (it reaches 0.1 m at 72 µs): every gauge reports NaN
+    (this raised IndexError when the positive phase was looked for)."""
+    ds = sandsim.run_charge(shell="bare", standoffs=STANDOFFS, stop="time", t_end=2e-5, n_snapshots=0)
+    for name in ("t_arrival", "t_so_arrival", "p_so_peak", "i_so", "I_s", "I_s_positive", "p_d_peak"):
+        assert np.all(np.isnan(ds[name].values)), (name, ds[name].values)

@@ -486,7 +486,9 @@ def build_charge(
         sand's trailing edge pass (shells) or at the end of the record past
         the negative phase and the bubble's re-collapse (bare,
         :func:`bare_record_end`); ``"time"`` runs to ``t_end`` regardless, for studies that
-        compare runs at one instant
+        compare runs at one instant.  A gauge the load has not reached by then
+        reports NaN for its times, peaks and impulses; a load or phase that has
+        not ended by then is integrated to the end of the record
     wall_time_limit : the run's wall-clock limit [s] (overrides
         ``settings.wall_time_limit``, default 3600 s)
     sand_overrides : any other :class:`SandParameters` field (kappa, diameter, ...)
@@ -606,24 +608,29 @@ TAIL_FRACTION = 0.1
 
 def _bare_variables(problem, time, p_s, p_d, fronts, t_dep):
     scene, state = problem.scene, problem.recorder.gauge_state
-    t_so, _, i_s_positive = _positive_phase(time, p_s, p_d, scene["t_bin"])
-    t_arr = _unset_to_nan(state[K.G_T_ARRIVAL])
-    t_neg = _unset_to_nan(state[K.G_T_NEGATIVE_END])
-    i_s = state[K.G_IMPULSE].copy()
+    t_arr = _unset_to_nan(state[K.G_T_ARRIVAL], time=True)
+    t_neg = _unset_to_nan(state[K.G_T_NEGATIVE_END], time=True)
+    arrived = np.isfinite(t_arr)
+    t_so, _, i_s_positive = _positive_phase(time, p_s, p_d, scene["t_bin"], arrived)
+    # impulses from an arrival that has not happened within the record (stop="time" before it) are undefined
+    i_s = np.where(arrived, state[K.G_IMPULSE], np.nan)
+    i_so = np.where(arrived, state[K.G_I_SO], np.nan)
+    i_so_negative = np.where(arrived, state[K.G_I_SO_NEGATIVE], np.nan)
     n_tail = max(1, int(round(TAIL_FRACTION * p_d.shape[1])))
     tail = p_d[:, -n_tail:].sum(axis=1) * scene["t_bin"]
     return dict(
         r_shock=_series(fronts[K.FRONT_SHOCK], "m", "radius of the air shock (peak air pressure)"),
-        p_so_peak=_per_standoff(_unset_to_nan(state[K.G_PS_PEAK]), "Pa",
+        p_so_peak=_per_standoff(np.where(arrived, _unset_to_nan(state[K.G_PS_PEAK]), np.nan), "Pa",
                                 "largest side-on overpressure above ambient, sampled every step at the station, "
                                 "not an interval average"),
-        t_p_so_peak=_per_standoff(_unset_to_nan(state[K.G_PS_PEAK_T]), "s", "time of p_so_peak"),
-        i_so=_per_standoff(state[K.G_I_SO].copy(), "Pa s",
+        t_p_so_peak=_per_standoff(np.where(arrived, _unset_to_nan(state[K.G_PS_PEAK_T], time=True), np.nan), "s",
+                                  "time of p_so_peak"),
+        i_so=_per_standoff(i_so, "Pa s",
                            "side-on positive-phase impulse: integral of the overpressure from t_arrival to its first "
-                           "zero crossing (t_positive_end), summed every step"),
-        i_so_negative=_per_standoff(state[K.G_I_SO_NEGATIVE].copy(), "Pa s",
+                           "zero crossing (t_positive_end; the end of the record if none), summed every step"),
+        i_so_negative=_per_standoff(i_so_negative, "Pa s",
                                     "side-on negative-phase impulse: integral of the overpressure from t_positive_end "
-                                    "to t_negative_end, summed every step"),
+                                    "to t_negative_end (the end of the record if none), summed every step"),
         t_so_arrival=_per_standoff(t_so, "s", "shock arrival time (overpressure first reaches half its peak, from the "
                                               "interval averages)"),
         I_s=_per_standoff(i_s, "Pa s",
@@ -636,7 +643,7 @@ def _bare_variables(problem, time, p_s, p_d, fronts, t_dep):
                                "remainder of I_s beyond the record"),
         I_s_positive=_per_standoff(i_s_positive, "Pa s",
                                    "stagnation impulse over the positive phase (interval averages from arrival to the "
-                                   "first negative overpressure)"),
+                                   "first negative overpressure, or to the end of the record)"),
         t_arrival=_per_standoff(t_arr, "s", "arrival time of the air shock: overpressure first above 1e-3 of ambient"),
         t_departure=_per_standoff(t_dep, "s", "end of the positive phase (first negative overpressure)"),
         t_positive_end=_per_standoff(t_dep, "s", "end of the positive phase (first negative overpressure)"),
@@ -647,10 +654,10 @@ def _bare_variables(problem, time, p_s, p_d, fronts, t_dep):
     )
 
 
-def _unset_to_nan(row):
-    """A gauge state row with its unset marks (negative times, PEAK_UNSET) as NaN."""
+def _unset_to_nan(row, time=False):
+    """A gauge state row with its unset marks as NaN: PEAK_UNSET in a peak row, -1 in a ``time`` row."""
     values = row.copy()
-    values[values <= K.PEAK_UNSET] = np.nan
+    values[(values < 0.0) if time else (values <= K.PEAK_UNSET)] = np.nan
     return values
 
 
@@ -668,7 +675,8 @@ def _sand_variables(problem, fronts, mass_bins, t_arr, t_dep, impulse):
     return dict(
         r_trailing=_series(fronts[K.FRONT_TRAILING], "m", "inner (trailing) radius of the sand"),
         r_leading=_series(fronts[K.FRONT_LEADING], "m", "outer (leading) radius of the sand"),
-        I_s=_per_standoff(impulse, "Pa s", "sand impulse, integral of p_d from arrival to departure (Eq. 5.5)"),
+        I_s=_per_standoff(impulse, "Pa s", "sand impulse, integral of p_d from arrival to departure (Eq. 5.5; to the "
+                                                      "end of the record if the sand has not departed)"),
         p_avg=_per_standoff(impulse / (t_dep - t_arr), "Pa", "average pressure I_s/(t_e - t_a) (Eq. 5.6)"),
         t_arrival=_per_standoff(t_arr, "s", "arrival time of the sand's leading edge at the gauge"),
         t_departure=_per_standoff(t_dep, "s", "departure time of the sand's trailing edge from the gauge"),
@@ -726,12 +734,14 @@ def _charge_variables(problem, stats, time, n_used):
         p_s_peak=_per_standoff(_unset_to_nan(recorder.gauge_state[K.G_PS_PEAK]), "Pa",
                                "largest static pressure p_s of the element at the station (Eq. 5.3), sampled every "
                                "step at the station, not an interval average" + ("; overpressure" if bare else "")),
-        t_p_s_peak=_per_standoff(_unset_to_nan(recorder.gauge_state[K.G_PS_PEAK_T]), "s", "time of p_s_peak"),
+        t_p_s_peak=_per_standoff(_unset_to_nan(recorder.gauge_state[K.G_PS_PEAK_T], time=True), "s",
+                                 "time of p_s_peak"),
         p_d_peak=_per_standoff(_unset_to_nan(recorder.gauge_state[K.G_PD_PEAK]), "Pa",
                                "largest stagnation pressure p_s + rho_c v^2 of the element at the station (Eq. 5.4, "
                                "mixture density), sampled every step at the station, not an interval average"
                                + ("; overpressure" if bare else "")),
-        t_p_d_peak=_per_standoff(_unset_to_nan(recorder.gauge_state[K.G_PD_PEAK_T]), "s", "time of p_d_peak"),
+        t_p_d_peak=_per_standoff(_unset_to_nan(recorder.gauge_state[K.G_PD_PEAK_T], time=True), "s",
+                                 "time of p_d_peak"),
         r_gas=_series(fronts[K.FRONT_GAS], "m", "outer radius of the detonation products"),
         energy_balance_error=_scalar(_charge_energy_error(problem, stats), "1",
                                      "(total energy + work against p_a - initial energy) / initial energy"),
@@ -743,9 +753,14 @@ def _charge_variables(problem, stats, time, n_used):
     t_arr[t_arr < 0] = np.nan
     t_dep[t_dep < 0] = np.nan
     if bare:
+        # before the shock arrives the station samples ambient air: its peaks are round-off, not a load
+        for name in ("p_s_peak", "t_p_s_peak", "p_d_peak", "t_p_d_peak"):
+            data[name].values[np.isnan(t_arr)] = np.nan
         data.update(_bare_variables(problem, time, p_s, p_d, fronts, t_dep))
     else:
-        data.update(_sand_variables(problem, fronts, gauge_bins[2::3], t_arr, t_dep, gauge_state[K.G_IMPULSE].copy()))
+        # Eq. 5.5 from an arrival that has not happened within the record (stop="time" before it) is undefined
+        impulse = np.where(np.isfinite(t_arr), gauge_state[K.G_IMPULSE], np.nan)
+        data.update(_sand_variables(problem, fronts, gauge_bins[2::3], t_arr, t_dep, impulse))
         data.update(_split_peaks(time, p_d, gauge_bins[2::3], t_arr, t_dep))
     data.update(_quality_variables(problem, stats, time, p_d, t_arr, t_dep, data))
     data.update(_profile_variables(problem))
@@ -915,8 +930,9 @@ def _total_energy(mesh, ledger=None):
     return total
 
 
-def _positive_phase(time, p_s, p_d, t_bin):
-    """Arrival (half-peak crossing), positive-phase side-on and stagnation impulses per gauge."""
+def _positive_phase(time, p_s, p_d, t_bin, arrived):
+    """Arrival (half-peak crossing), positive-phase side-on and stagnation impulses per gauge; NaN at a gauge
+    that the shock has not reached (``arrived`` False)."""
     n_g = p_s.shape[0]
     t_arrival = np.full(n_g, np.nan)
     i_so = np.full(n_g, np.nan)
@@ -924,6 +940,8 @@ def _positive_phase(time, p_s, p_d, t_bin):
     for g in range(n_g):
         p = p_s[g]
         k_peak = int(np.argmax(p))
+        if not arrived[g] or not p[k_peak] > 0.0:
+            continue  # the shock has not reached the gauge within the record
         half = 0.5 * p[k_peak]
         k = int(np.nonzero(p[: k_peak + 1] >= half)[0][0])
         if k > 0:

@@ -36,3 +36,9 @@ def element_stage(materials, nodes, elements, bodies, work, ledger, settings, x_
     K.gas_work_volumes(materials, nodes, elements, bodies, work, False, dt)
     nodes.x[:] = x_new
     return K.update_elements(materials, nodes, elements, work, ledger, settings, dt, False, False, n_elements)
+
+
+@njit
+def element_step(thickness, visc_a, c2, rate, limit, floor):
+    """The kernel's stable step of one element (``kernel._element_step``), callable from a test."""
+    return K._element_step(thickness, visc_a, c2, rate, limit, floor)

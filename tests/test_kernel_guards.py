@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from conftest import element_stage
+from conftest import element_stage, element_step
 
 import sandsim
 from sandsim.materials.presets import GasParameters
@@ -61,3 +61,14 @@ def test_solver_error_message_and_no_dataset():
     rec = Recorder(t_bin=1e-3, n_bins=10, gauge_r=np.zeros(0), gauge_body=np.zeros(0, dtype=np.int64))
     with pytest.raises(sandsim.SolverError, match="time step collapsed"):
         run(Problem(mesh, SolverSettings(dt_min=1.0), rec, K.STOP_TIME, t_end=1.0, dt_first=1e-3))
+
+
+def test_element_step_cases():
+    """The step formula Δr / (a + sqrt(a² + c²)), then the floor, then the volume limit (module docstring)."""
+    assert element_step(1e-3, 0.0, 1e6, 0.0, 0.1, 0.0) == 1e-3 / 1e3
+    assert element_step(1e-3, 3.0, 16.0, 0.0, 0.1, 0.0) == 1e-3 / (3.0 + 5.0)
+    assert element_step(1e-3, 0.0, 0.0, 0.0, 0.1, 0.0) == 1e300  # neither viscosity nor stiffness: unbounded
+    assert element_step(1e-3, 0.0, 0.0, 2.0, 0.1, 0.0) == 0.1 / 2.0  # ... but for the volume limit
+    assert element_step(1e-3, 0.0, 1e6, 0.0, 0.1, 1e-5) == 1e-5  # held at the floor
+    assert element_step(1e-3, 0.0, 1e6, 1e6, 0.1, 0.0) == 0.1 / 1e6  # the volume limit below the formula
+    assert np.isnan(element_step(1e-3, np.nan, 1e6, 0.0, 0.1, 0.0))  # a NaN reaches the loop's NaN guard

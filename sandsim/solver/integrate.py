@@ -360,7 +360,9 @@ def _work_arrays(mesh):
                   tri_d=np.zeros(n_nodes), contact_v_old=np.zeros(2 * max(n_bodies - 1, 1)), wall_v_old=np.zeros(1),
                   gas_work_volume=np.zeros(max(n_nodes - n_bodies, 1)), coupling=np.zeros(n_nodes),
                   inv_vol_crit=np.zeros(n_nodes), root_scale=np.zeros(n_nodes), root=np.zeros(n_nodes),
-                  g=np.zeros(n_nodes), free=np.zeros(n_nodes))
+                  g=np.zeros(n_nodes), free=np.zeros(n_nodes), step_length=np.zeros(n_nodes),
+                  step_visc=np.zeros(n_nodes), step_c2=np.zeros(n_nodes), step_rate=np.zeros(n_nodes),
+                  step_limit=np.zeros(n_nodes))
 
 
 def _check_status(problem, status, clock):

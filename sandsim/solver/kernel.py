@@ -304,10 +304,13 @@ Records = namedtuple("Records", ["wall", "wall_bins", "front_bins", "snap_t", "s
 """Wall record (``W_*``), wall impulse per bin, fronts per bin, and profile snapshots."""
 
 Work = namedtuple("Work", ["v_star", "v_old", "acc", "tri_c", "tri_d", "contact_v_old", "wall_v_old",
-                           "gas_work_volume", "coupling", "inv_vol_crit", "root_scale", "root", "g", "free"])
+                           "gas_work_volume", "coupling", "inv_vol_crit", "root_scale", "root", "g", "free",
+                           "step_length", "step_visc", "step_c2", "step_rate", "step_limit"])
 """Scratch arrays of one step (explicit predictor, old velocities, accelerations, Thomas sweep, gas work volumes),
-and the planar slug's fast path's per-element state: viscous couplings μ/h, 1/V_crit, ρ̄_max/(ρ̄_init V0),
-the cube root (ρ̄_max/ρ̄)^{1/3} of the last step, g (Eq. 3.18) at the current volume and the free-flight flags."""
+the planar slug's fast path's per-element state (viscous couplings μ/h, 1/V_crit, ρ̄_max/(ρ̄_init V0), the
+cube root (ρ̄_max/ρ̄)^{1/3} of the last step, g (Eq. 3.18) at the current volume and the free-flight flags),
+and the inputs of each element's stable step (:func:`_element_step`: thickness, a, c², |ε̇_kk|, volume limit;
+thickness 0: the step is already set)."""
 
 
 # =============================================================================
@@ -1100,13 +1103,16 @@ def _sand_viscosity_and_speed(materials, m, rho_mix, c2, dv):
 
 @inlined
 def _element_step(thickness, visc_a, c2, rate, limit, floor=0.0):
-    """One element's stable step: the step formula (at least ``floor``), then at most ``limit`` volume change."""
-    step = stable_step(thickness, visc_a, c2) if (visc_a > 0.0 or c2 > 0.0) else 1e300
-    if step < floor:
-        step = floor
-    if rate * step > limit:
-        step = limit / rate
-    return step
+    """One element's stable step: the step formula (at least ``floor``), then at most ``limit`` volume change.
+
+    Without a (viscous) a or c² the formula divides by zero: inf, held at 1e300.  Branch-free, so
+    that a loop over the elements vectorises (a NaN stays NaN).
+    """
+    step = stable_step(thickness, visc_a, c2)
+    step = 1e300 if step > 1e300 else step
+    step = floor if step < floor else step
+    limited = limit / rate
+    return limited if rate * step > limit else step
 
 
 TRANSIENT_FLOOR_FACTOR = 4.0
@@ -1190,6 +1196,8 @@ def update_elements(materials, nodes, elements, work, ledger, settings, dt, impl
     sig_r, sig_t, q_now, mu, dt_stable = el.sig_r, el.sig_t, el.q, el.mu, el.dt
     sig_dynamic_r, sig_dynamic_t = el.sig_dynamic_r, el.sig_dynamic_t
     sig_consolidation_r, sig_consolidation_t = el.sig_consolidation_r, el.sig_consolidation_t
+    step_length, step_visc, step_c2, step_rate, step_limit = (work.step_length, work.step_visc, work.step_c2,
+                                                              work.step_rate, work.step_limit)
     any_active = False
     for k in range(n_el):
         a = left[k]
@@ -1209,6 +1217,7 @@ def update_elements(materials, nodes, elements, work, ledger, settings, dt, impl
             sig_dynamic_t[k] = 0.0
             vol_now[k] = vol
             dt_stable[k] = volume_limit * thickness / (vb - va) if vb > va else 1e300
+            step_length[k] = 0.0
             continue
         vol_mid, d_kk, d_t, d_r = _mid_step_rates(xa, xb, va, vb, dt, spherical)
         kin = (vol_mid, d_kk, d_t, d_r, vb - va, thickness)
@@ -1242,7 +1251,16 @@ def update_elements(materials, nodes, elements, work, ledger, settings, dt, impl
                 limit = stiff_volume_limit
         q_now[k] = q
         vol_now[k] = vol
-        dt_stable[k] = _element_step(thickness, visc_a, c2, abs(d_kk), limit, floor)
+        step_length[k] = thickness
+        step_visc[k] = visc_a
+        step_c2[k] = c2
+        step_rate[k] = abs(d_kk)
+        step_limit[k] = limit
+    # the stable steps in a loop of their own: in the update's long loop body the chain of a square root and
+    # two divisions of each element cannot overlap the next element's, and took a fifth of a charge's time
+    for k in range(n_el):
+        step = _element_step(step_length[k], step_visc[k], step_c2[k], step_rate[k], step_limit[k], floor)
+        dt_stable[k] = step if step_length[k] > 0.0 else dt_stable[k]
     return STATUS_RUNNING, any_active
 
 

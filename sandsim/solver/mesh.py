@@ -238,7 +238,7 @@ def initial_stable_step(mesh):
 MESH_BYTES_PER_ELEMENT = 8 * 64
 """Memory per element of a mesh [bytes], with a margin: building one peaks at about 47 8-byte words
 per element (18 element and 6 node arrays plus the per-body parts :func:`build_mesh` joins), a run
-holds about 36 (the mesh and the kernel's scratch arrays)."""
+holds about 41 (the mesh and the kernel's scratch arrays)."""
 
 
 def mesh_bytes(n_elements, n_bodies=1):

@@ -28,12 +28,13 @@ inlined_callable = njit(forceinline=True, **LOOP_OPTIONS)
 """As :data:`inlined`, and also callable from Python (a formula of ``sandsim.materials``,
 or a stage that a scene or a test calls on its own)."""
 
-formula = njit(**LOOP_OPTIONS)
-"""A formula of ``sandsim.materials`` that the loops call (LLVM inlines it where it is small)."""
+time_loop = njit(**LOOP_OPTIONS)
+"""A time loop, called from Python once per run."""
+
+formula = time_loop
+"""A formula of ``sandsim.materials`` that the loops call (LLVM inlines it where it is small): compiled
+as a time loop is."""
 
 called = njit(no_cpython_wrapper=True, no_cfunc_wrapper=True, **LOOP_OPTIONS)
 """A stage that the loop runs seldom or only in some scenes: a function call of its own,
 which costs nothing in a step that does not make it and keeps the loop's code small."""
-
-time_loop = njit(**LOOP_OPTIONS)
-"""A time loop, called from Python once per run."""

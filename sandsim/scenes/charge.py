@@ -606,9 +606,8 @@ TAIL_FRACTION = 0.1
 """The bare charge's I_s remainder is estimated from the last this fraction of the record."""
 
 
-def _bare_variables(problem, time, p_s, p_d, fronts, t_dep):
+def _bare_variables(problem, time, p_s, p_d, fronts, t_arr, t_dep):
     scene, state = problem.scene, problem.recorder.gauge_state
-    t_arr = _unset_to_nan(state[K.G_T_ARRIVAL], time=True)
     t_neg = _unset_to_nan(state[K.G_T_NEGATIVE_END], time=True)
     arrived = np.isfinite(t_arr)
     t_so, _, i_s_positive = _positive_phase(time, p_s, p_d, scene["t_bin"], arrived)
@@ -748,15 +747,13 @@ def _charge_variables(problem, stats, time, n_used):
         energy_initial=_scalar(scene["energy0"], "J sr-1", "initial total energy per steradian"),
     )
     gauge_state = recorder.gauge_state
-    t_arr = gauge_state[K.G_T_ARRIVAL].copy()
-    t_dep = gauge_state[K.G_T_DEPARTURE].copy()
-    t_arr[t_arr < 0] = np.nan
-    t_dep[t_dep < 0] = np.nan
+    t_arr = _unset_to_nan(gauge_state[K.G_T_ARRIVAL], time=True)
+    t_dep = _unset_to_nan(gauge_state[K.G_T_DEPARTURE], time=True)
     if bare:
         # before the shock arrives the station samples ambient air: its peaks are round-off, not a load
         for name in ("p_s_peak", "t_p_s_peak", "p_d_peak", "t_p_d_peak"):
             data[name].values[np.isnan(t_arr)] = np.nan
-        data.update(_bare_variables(problem, time, p_s, p_d, fronts, t_dep))
+        data.update(_bare_variables(problem, time, p_s, p_d, fronts, t_arr, t_dep))
     else:
         # Eq. 5.5 from an arrival that has not happened within the record (stop="time" before it) is undefined
         impulse = np.where(np.isfinite(t_arr), gauge_state[K.G_IMPULSE], np.nan)

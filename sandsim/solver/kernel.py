@@ -1256,8 +1256,8 @@ def update_elements(materials, nodes, elements, work, ledger, settings, dt, impl
         step_c2[k] = c2
         step_rate[k] = abs(d_kk)
         step_limit[k] = limit
-    # the stable steps in a loop of their own: in the update's long loop body the chain of a square root and
-    # two divisions of each element cannot overlap the next element's, and took a fifth of a charge's time
+    # the stable steps in a loop of their own, which vectorises: one square root and two divisions per element,
+    # computed one element at a time in the update's loop, took a quarter of the bare charge's time
     for k in range(n_el):
         step = _element_step(step_length[k], step_visc[k], step_c2[k], step_rate[k], step_limit[k], floor)
         dt_stable[k] = step if step_length[k] > 0.0 else dt_stable[k]

@@ -42,3 +42,10 @@ def element_stage(materials, nodes, elements, bodies, work, ledger, settings, x_
 def element_step(thickness, visc_a, c2, rate, limit, floor):
     """The kernel's stable step of one element (``kernel._element_step``), callable from a test."""
     return K._element_step(thickness, visc_a, c2, rate, limit, floor)
+
+
+@njit
+def stiffness_stage(materials, nodes, elements, bodies, work, settings, dt, dt_avg, spherical):
+    """The kernel's implicit stiffness solve on its own (``kernel.implicit_stiffness``): the nodes' velocities
+    are the explicit predictor on entry and the solution on return."""
+    K.implicit_stiffness(materials, nodes, elements, bodies, work, settings, dt, dt_avg, spherical)

@@ -72,6 +72,14 @@ class SolverSettings:
         meshes: the smaller limit only added steps)
     dt_min : floor below which the step counts as collapsed [s]
     max_steps : step limit (a runaway guard)
+    implicit_stiffness : treat the elastic consolidation stress (Eq. 3.23) and
+        the artificial viscosity of granular bodies implicitly in the velocity
+        update (linearised, solved per body), which lifts the elastic step
+        limit Δr/c of consolidated sand and q's viscous limit (the wet shell);
+        the Bagnold stress stays explicit; the general loop only
+    stiffness_theta : the implicit elastic stress is taken at the volume
+        x^n + θ Δt v^{n+1/2}, θ in [0.5, 1]: 0.5 (the default) is the least
+        damping θ that is stable at any step, 1 damps the most
     implicit_bagnold : treat the Bagnold stress implicitly in the velocity
         update (planar single-body problems, i.e. the slug), which lifts the
         explicit viscous step limit
@@ -101,6 +109,8 @@ class SolverSettings:
     dt_min: float = 1e-14
     max_steps: int = 50_000_000
     merge_dt: float = 0.0
+    implicit_stiffness: bool = False
+    stiffness_theta: float = 0.5
     implicit_bagnold: bool = True
     skip_free_flight: bool = True
     planar_fast_path: bool = True
@@ -115,6 +125,8 @@ class SolverSettings:
         check_range("dt_min", self.dt_min, 0.0, 1.0)
         check_int("max_steps", self.max_steps, 1, MAX_STEPS_LIMIT)
         check_range("merge_dt", self.merge_dt, 0.0, 1.0, low_open=False)
+        check_bool("implicit_stiffness", self.implicit_stiffness)
+        check_range("stiffness_theta", self.stiffness_theta, 0.5, 1.0, low_open=False)
         check_bool("implicit_bagnold", self.implicit_bagnold)
         check_bool("skip_free_flight", self.skip_free_flight)
         check_bool("planar_fast_path", self.planar_fast_path)
@@ -240,6 +252,12 @@ class Problem:
     merge_time_fraction: float = 0.0
     scene: dict = field(default_factory=dict)
 
+    def __post_init__(self):
+        if self.settings.implicit_stiffness and not self.mesh.spherical:
+            # measured and verified on the spherical shells only; the planar slug has its own implicit Bagnold update
+            raise ValueError("implicit_stiffness=True is for spherical meshes (the charges' sand shells); "
+                             "this mesh is planar")
+
     def expected_end(self):
         """The time the run is expected to end [s] (``t_estimate``; ``t_end`` for ``STOP_TIME``), or None."""
         if self.t_estimate is not None:
@@ -264,6 +282,8 @@ class Problem:
             (K.S_REST_MOMENTUM, self.rest_momentum), (K.S_WALL_NODE, self.wall_node),
             (K.S_SLICE_STEPS, 0 if self.slice_steps is None else self.slice_steps),
             (K.S_MERGE_T_FRACTION, self.merge_time_fraction),
+            (K.S_IMPLICIT_STIFFNESS, 1.0 if settings.implicit_stiffness else 0.0),
+            (K.S_STIFFNESS_THETA, settings.stiffness_theta),
         ):
             vec[index] = value
         return vec
@@ -362,7 +382,8 @@ def _work_arrays(mesh):
                   inv_vol_crit=np.zeros(n_nodes), root_scale=np.zeros(n_nodes), root=np.zeros(n_nodes),
                   g=np.zeros(n_nodes), free=np.zeros(n_nodes), step_length=np.zeros(n_nodes),
                   step_visc=np.zeros(n_nodes), step_c2=np.zeros(n_nodes), step_rate=np.zeros(n_nodes),
-                  step_limit=np.zeros(n_nodes))
+                  step_limit=np.zeros(n_nodes), stiff_c=np.zeros(n_nodes), stiff_eta=np.zeros(n_nodes),
+                  stiff_ds=np.zeros(n_nodes))
 
 
 def _check_status(problem, status, clock):
@@ -593,4 +614,4 @@ def stored_energy(mesh):
 def dissipated_energy(ledger):
     """Energy the run dissipated: Bagnold, artificial viscosity in sand, plasticity, contacts, merging."""
     return float(ledger[K.E_BAGNOLD] + ledger[K.E_VISCOSITY_SAND] + ledger[K.E_PLASTIC]
-                 + ledger[K.E_CONTACT] + ledger[K.E_MERGE])
+                 + ledger[K.E_CONTACT] + ledger[K.E_MERGE] + ledger[K.E_STIFFNESS])

@@ -182,7 +182,9 @@ S_WALL_NODE = 20  # the node that meets the rigid wall at S_WALL_X (-1: no wall)
 S_SLICE_STEPS = 21  # return STATUS_SLICE after this many steps in one call (0: no slicing)
 S_MERGE_T_FRACTION = 22  # the merge floor also grows as this fraction of the time t (0: a fixed floor)
 S_STIFF_VOLUME_FRACTION = 23  # the volume limit of consolidated sand (or about to be), as a fraction of S_VOLUME_LIMIT
-N_SETTINGS = 24
+S_IMPLICIT_STIFFNESS = 24  # 1: the elastic consolidation stress and q of granular bodies implicit (spherical shells)
+S_STIFFNESS_THETA = 25  # where in the step the implicit elastic stress is taken, θ in x^n + θ Δt v (>= 1/2: stable)
+N_SETTINGS = 26
 
 STOP_SLUG = 0
 STOP_TRAILING_EDGE = 1
@@ -204,7 +206,8 @@ E_VISCOSITY_SAND = 1  # artificial-viscosity work in the sand
 E_PLASTIC = 2  # Drucker-Prager plastic work
 E_CONTACT = 3  # kinetic energy removed by kinematic contacts
 E_MERGE = 4  # energy lost when elements are merged
-N_ENERGY = 5
+E_STIFFNESS = 5  # numerical damping of the implicit elastic stress
+N_ENERGY = 6
 
 # --- wall record (the rigid target) ---------------------------------------------
 W_FIRST_ARREST_T = 0  # time the first node was stopped by the wall (-1: not yet)
@@ -305,7 +308,8 @@ Records = namedtuple("Records", ["wall", "wall_bins", "front_bins", "snap_t", "s
 
 Work = namedtuple("Work", ["v_star", "v_old", "acc", "tri_c", "tri_d", "contact_v_old", "wall_v_old",
                            "gas_work_volume", "coupling", "inv_vol_crit", "root_scale", "root", "g", "free",
-                           "step_length", "step_visc", "step_c2", "step_rate", "step_limit"])
+                           "step_length", "step_visc", "step_c2", "step_rate", "step_limit",
+                           "stiff_c", "stiff_eta", "stiff_ds"])
 """Scratch arrays of one step (explicit predictor, old velocities, accelerations, Thomas sweep, gas work volumes),
 the planar slug's fast path's per-element state (viscous couplings μ/h, 1/V_crit, ρ̄_max/(ρ̄_init V0), the
 cube root (ρ̄_max/ρ̄)^{1/3} of the last step, g (Eq. 3.18) at the current volume and the free-flight flags),
@@ -442,7 +446,7 @@ def compute_forces(nodes, elements, n_el, spherical, implicit):
 
 
 @inlined
-def _predicted_viscous_step(dt, cfl, nodes, elements, materials, acc, n_el):
+def _predicted_viscous_step(dt, cfl, nodes, elements, materials, acc, n_el, stiffness_implicit):
     """Shorten ``dt`` where the coming step will itself create a fast compression.
 
     The stable step of each element is computed from its current rates, but a
@@ -472,7 +476,7 @@ def _predicted_viscous_step(dt, cfl, nodes, elements, materials, acc, n_el):
         g = _element_g(materials, m, vol, elements.vol0[k])
         rho_mix = elements.mass[k] / vol
         visc_a = bagnold_tangent(g, materials[m, M_ALPHA], materials[m, M_BETA], rate) / (rho_mix * thickness)
-        c2 = materials[m, M_KAPPA] / rho_mix
+        c2 = 0.0 if stiffness_implicit else materials[m, M_KAPPA] / rho_mix
         step = stable_step(cfl * thickness, visc_a, c2)
         if step < dt:
             dt = step
@@ -508,7 +512,8 @@ def step_size(materials, nodes, elements, bodies, work, settings, t, dt_prev, n_
     dt *= cfl
     if not _implicit_on(settings, bodies):
         _coming_accelerations(nodes, elements, bodies, work.acc, n_el + bodies.first_el.shape[0])
-        dt = _predicted_viscous_step(dt, cfl, nodes, elements, materials, work.acc, n_el)
+        dt = _predicted_viscous_step(dt, cfl, nodes, elements, materials, work.acc, n_el,
+                                     settings[S_IMPLICIT_STIFFNESS] != 0.0)
     if dt_prev > 0.0:
         if dt > settings[S_DT_GROWTH] * dt_prev:
             dt = settings[S_DT_GROWTH] * dt_prev
@@ -742,6 +747,119 @@ def book_implicit_bagnold_work(nodes, elements, work, ledger, dt_avg, n_el):
             dv_new = v[a + 1] - v[a]
             dv_old = v_old[a + 1] - v_old[a]
             ledger[E_BAGNOLD] += elements.mu[k] / (x[a + 1] - x[a]) * dv_new * 0.5 * (dv_old + dv_new) * dt_avg
+
+
+@inlined
+def _stiffness_weight(x, spherical):
+    """∂V/∂x of a node: r² (spherical, per steradian) or 1 (planar)."""
+    return x * x if spherical else 1.0
+
+
+@called
+def implicit_stiffness(materials, nodes, elements, bodies, work, settings, dt, dt_avg, spherical):
+    """The elastic consolidation stress (Eq. 3.23) and q of granular bodies implicit in the velocity update.
+
+    Both are isotropic, so their nodal forces are -s ∂V/∂x.  The stress of the
+    update is taken at the volume x^n + θ Δt v^{n+1/2}, linearised:
+    s = σ^n + θ Δt (κ/V) (r_b² v_b - r_a² v_a), and q at the step's own rate
+    with the secant coefficient of the last rates, -q = η (v_b - v_a),
+    η = ρ (C_Q |Δv| + C_L c).  With θ >= 1/2 the update is stable at any
+    step (it damps modes with ω Δt >> 1), which lifts the elastic limit Δr/c
+    of consolidated sand and q's own viscous limit.  Solved per body with the
+    Thomas algorithm; the stress increments of the solve are kept for
+    :func:`book_implicit_stiffness_work`.
+    """
+    x = nodes.x
+    v = nodes.v
+    theta = settings[S_STIFFNESS_THETA]
+    inv_dt = 1.0 / dt_avg
+    tri_c = work.tri_c
+    tri_d = work.tri_d
+    for bdy in range(bodies.first_el.shape[0]):
+        k0 = bodies.first_el[bdy]
+        k1 = bodies.last_el[bdy]
+        m = elements.mat[k0]
+        if materials[m, M_TYPE] != TYPE_GRANULAR or materials[m, M_CONSOLIDATION] != 0.0:
+            continue
+        kappa = materials[m, M_KAPPA]
+        ratio = materials[m, M_CRIT_RATIO]
+        q_lin = materials[m, M_Q_LINEAR]
+        q_quad = materials[m, M_Q_QUADRATIC]
+        for k in range(k0, k1 + 1):
+            a = elements.left[k]
+            vol = elements.vol[k]
+            vol_crit = elements.vol0[k] * ratio
+            dv = v[a + 1] - v[a]
+            d_kk = (_stiffness_weight(x[a + 1], spherical) * v[a + 1] - _stiffness_weight(x[a], spherical) * v[a]) / vol
+            # consolidated, or could reconsolidate within the step (as in :func:`_consolidation`)
+            stiff = vol < vol_crit or vol - vol_crit < -2.0 * d_kk * vol * dt
+            work.stiff_c[k] = theta * dt * kappa / vol if stiff else 0.0
+            eta = 0.0
+            if dv < 0.0 and (q_lin > 0.0 or q_quad > 0.0):
+                rho = elements.mass[k] / vol
+                sound = math.sqrt(kappa / rho) if stiff else 0.0
+                eta = rho * (-q_quad * dv + q_lin * sound)
+            work.stiff_eta[k] = eta
+        first = elements.left[k0]
+        last = elements.left[k1] + 1
+        for i in range(first, last + 1):
+            w = _stiffness_weight(x[i], spherical)
+            diag = nodes.mass[i] * inv_dt
+            lower = 0.0
+            upper = 0.0
+            if i > first:
+                kl = k0 + i - first - 1
+                diag += w * (work.stiff_c[kl] * w + work.stiff_eta[kl])
+                lower = -w * (work.stiff_c[kl] * _stiffness_weight(x[i - 1], spherical) + work.stiff_eta[kl])
+            if i < last:
+                kr = k0 + i - first
+                diag += w * (work.stiff_c[kr] * w + work.stiff_eta[kr])
+                upper = -w * (work.stiff_c[kr] * _stiffness_weight(x[i + 1], spherical) + work.stiff_eta[kr])
+            rhs = nodes.mass[i] * v[i] * inv_dt
+            if nodes.fixed[i]:
+                diag = 1.0
+                lower = 0.0
+                upper = 0.0
+                rhs = 0.0
+            if i > first:
+                inv = 1.0 / (diag - lower * tri_c[i - 1])
+                tri_c[i] = upper * inv
+                tri_d[i] = (rhs - lower * tri_d[i - 1]) * inv
+            else:
+                inv = 1.0 / diag
+                tri_c[i] = upper * inv
+                tri_d[i] = rhs * inv
+        v[last] = tri_d[last]
+        for i in range(last - 1, first - 1, -1):
+            v[i] = tri_d[i] - tri_c[i] * v[i + 1]
+        # the increments the solve applied (kept for the energy ledger)
+        for k in range(k0, k1 + 1):
+            a = elements.left[k]
+            rate = _stiffness_weight(x[a + 1], spherical) * v[a + 1] - _stiffness_weight(x[a], spherical) * v[a]
+            work.stiff_c[k] *= rate
+            work.stiff_eta[k] *= v[a + 1] - v[a]
+
+
+@called
+def book_implicit_stiffness_work(materials, nodes, elements, bodies, work, ledger, dt_avg, spherical):
+    """Work of the implicit stress increments: the elastic one's is numerical damping (``E_STIFFNESS``), q's
+    the sand's artificial-viscosity work; with the step-mean velocities (after the contacts), so that it
+    matches the kinetic energy change of the update exactly."""
+    x = nodes.x
+    v = nodes.v
+    v_old = work.v_old
+    for bdy in range(bodies.first_el.shape[0]):
+        k0 = bodies.first_el[bdy]
+        m = elements.mat[k0]
+        if materials[m, M_TYPE] != TYPE_GRANULAR or materials[m, M_CONSOLIDATION] != 0.0:
+            continue
+        for k in range(k0, bodies.last_el[bdy] + 1):
+            a = elements.left[k]
+            b = a + 1
+            rate = (_stiffness_weight(x[b], spherical) * 0.5 * (v[b] + v_old[b])
+                    - _stiffness_weight(x[a], spherical) * 0.5 * (v[a] + v_old[a]))
+            ledger[E_STIFFNESS] += work.stiff_c[k] * rate * dt_avg
+            ledger[E_VISCOSITY_SAND] += work.stiff_eta[k] * rate * dt_avg
 
 
 # =============================================================================
@@ -1157,9 +1275,9 @@ def _update_granular(materials, m, vol, kin, old, dt, implicit_now):
         sig_t += sc_t
     c2 = modulus / rho_mix if modulus != 0.0 else 0.0
     q, visc_a = _sand_viscosity_and_speed(materials, m, rho_mix, c2, dv)
-    if not implicit_now:
-        visc_a += tangent / (rho_mix * thickness)
-    return (sig_r, sig_t), dynamic, (sc_r, sc_t, plastic_work), (consolidated, active, c2, visc_a, q)
+    visc_bagnold = 0.0 if implicit_now else tangent / (rho_mix * thickness)
+    return (sig_r, sig_t), dynamic, (sc_r, sc_t, plastic_work), (consolidated, active, c2, visc_a + visc_bagnold, q,
+                                                                 visc_bagnold)
 
 
 @inlined
@@ -1189,6 +1307,7 @@ def update_elements(materials, nodes, elements, work, ledger, settings, dt, impl
     volume_limit = settings[S_VOLUME_LIMIT]
     stiff_volume_limit = settings[S_STIFF_VOLUME_FRACTION] * volume_limit
     skip_free_flight = settings[S_SKIP_FREE_FLIGHT] != 0.0
+    stiffness_implicit = settings[S_IMPLICIT_STIFFNESS] != 0.0
     # an implicit run's impact transient keeps the explicit viscous limit, down to a step the loop can take
     floor = transient_step_floor(settings[S_DT_MIN], settings[S_CFL]) if implicit and not implicit_now else 0.0
     x, v, el = nodes.x, nodes.v, elements
@@ -1239,7 +1358,7 @@ def update_elements(materials, nodes, elements, work, ledger, settings, dt, impl
                 implicit_now)
             sig_r[k], sig_t[k] = stress
             sig_dynamic_r[k], sig_dynamic_t[k], mu[k] = dynamic
-            consolidated, active, c2, visc_a, q = step_terms
+            consolidated, active, c2, visc_a, q, visc_bagnold = step_terms
             if materials[m, M_CONSOLIDATION] != 0.0:
                 sig_consolidation_r[k], sig_consolidation_t[k] = consolidation[0], consolidation[1]
                 if consolidated:
@@ -1249,6 +1368,11 @@ def update_elements(materials, nodes, elements, work, ledger, settings, dt, impl
                 # consolidated (or about to be): the elastic branch is stiff, so
                 # a compression may be resolved over several steps
                 limit = stiff_volume_limit
+            if stiffness_implicit and materials[m, M_CONSOLIDATION] == 0.0:
+                # q and the elastic stress act in :func:`implicit_stiffness`, stable at any step
+                c2 = 0.0
+                visc_a = visc_bagnold
+                q = 0.0
         q_now[k] = q
         vol_now[k] = vol
         step_length[k] = thickness
@@ -1795,6 +1919,7 @@ def advance(materials, nodes, elements, bodies, gauges, records, work, settings,
     n_bodies = bodies.first_el.shape[0]
     n_bins = records.front_bins.shape[1]
     implicit = _implicit_on(settings, bodies)
+    stiffness_implicit = settings[S_IMPLICIT_STIFFNESS] != 0.0
     has_gas = False
     for k in range(int(clock[C_N_ELEMENTS])):
         has_gas = has_gas or materials[elements.mat[k], M_TYPE] == TYPE_GAS
@@ -1819,12 +1944,17 @@ def advance(materials, nodes, elements, bodies, gauges, records, work, settings,
         if status != STATUS_RUNNING:
             break
         dt_avg = 0.5 * (dt_prev + dt)
-        update_momentum(nodes, elements, bodies, work, settings, dt_avg, n_nodes, implicit or has_gas)
+        update_momentum(nodes, elements, bodies, work, settings, dt_avg, n_nodes,
+                        implicit or has_gas or stiffness_implicit)
         if implicit:
             implicit_bagnold(materials, nodes, elements, records, work, settings, dt, dt_avg, n_el)
+        if stiffness_implicit:
+            implicit_stiffness(materials, nodes, elements, bodies, work, settings, dt, dt_avg, spherical)
         apply_contacts(nodes, elements, bodies, records, work, ledger, settings, t, dt)
         if implicit:
             book_implicit_bagnold_work(nodes, elements, work, ledger, dt_avg, n_el)
+        if stiffness_implicit:
+            book_implicit_stiffness_work(materials, nodes, elements, bodies, work, ledger, dt_avg, spherical)
         if has_gas:
             gas_work_volumes(materials, nodes, elements, bodies, work, spherical, dt_avg)
         move_nodes(nodes, dt, n_nodes)

@@ -1,0 +1,115 @@
+"""The implicit elastic stress and artificial viscosity of the sand shells (``SolverSettings.implicit_stiffness``).
+
+References: the linear system the solve stands for, assembled densely here from its definition and solved
+by numpy; the explicit solver's converged ladder of the wet shell (``tests/data/wet_ladder_reference.json``);
+the paper's peak static pressure at 0.1 m (§5.2); the energy balance.
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import stiffness_stage
+
+import sandsim
+from sandsim import SolverSettings
+from sandsim.scenes import charge
+from sandsim.solver import integrate
+from sandsim.solver import kernel as K
+
+LADDER_STANDOFFS = (0.1, 0.2, 0.3, 0.5, 0.7, 0.9)
+IMPLICIT = SolverSettings(merge_dt=1e-7, implicit_stiffness=True)
+
+
+def _dense_solution(mesh, v_star, dt, dt_avg, theta):
+    """m (v - v*)/Δt_avg = Σ_k F_k(v): the sand's isotropic stress increments s_k = C_k (r_b² v_b - r_a² v_a)
+    + η_k (v_b - v_a), C_k = θ Δt κ/V_k where consolidated or about to be, η_k = ρ (C_Q |Δv*| + C_L c) where
+    compressing; forces F_b = -s_k r_b², F_a = s_k r_a²."""
+    el, nodes, mat = mesh.elements, mesh.nodes, mesh.materials
+    x = nodes.x
+    n = x.shape[0]
+    matrix = np.diag(nodes.mass / dt_avg)
+    rhs = nodes.mass * v_star / dt_avg
+    sand = [k for k in range(mesh.n_elements) if mat[el.mat[k], K.M_TYPE] == K.TYPE_GRANULAR]
+    for k in sand:
+        row = mat[el.mat[k]]
+        a, b = el.left[k], el.left[k] + 1
+        vol = el.vol[k]
+        vol_crit = el.vol0[k] * row[K.M_CRIT_RATIO]
+        d_kk = (x[b] ** 2 * v_star[b] - x[a] ** 2 * v_star[a]) / vol
+        stiff = vol < vol_crit or vol - vol_crit < -2.0 * d_kk * vol * dt
+        c_k = theta * dt * row[K.M_KAPPA] / vol if stiff else 0.0
+        dv = v_star[b] - v_star[a]
+        rho = el.mass[k] / vol
+        sound = np.sqrt(row[K.M_KAPPA] / rho) if stiff else 0.0
+        eta = rho * (-row[K.M_Q_QUADRATIC] * dv + row[K.M_Q_LINEAR] * sound) if dv < 0 else 0.0
+        increment = np.zeros(n)  # s_k = increment · v
+        increment[b] += c_k * x[b] ** 2 + eta
+        increment[a] -= c_k * x[a] ** 2 + eta
+        matrix[b] += x[b] ** 2 * increment
+        matrix[a] -= x[a] ** 2 * increment
+    return np.linalg.solve(matrix, rhs), sand
+
+
+@pytest.mark.parametrize("theta", [0.5, 1.0])
+def test_the_solve_is_the_linearised_implicit_update(theta):
+    """The kernel's Thomas solve against a dense numpy solve of the same system (1e-10), on a small wet
+    shell whose sand is partly consolidated, partly about to be, partly loose, under a mix of compression
+    and expansion at a step 50 × the sand's elastic limit; the gas nodes keep their predictor."""
+    problem = charge.build_charge(shell="wet", n_elements_gas=4, n_elements_sand=12, n_snapshots=0,
+                                  settings=IMPLICIT)
+    mesh = problem.mesh
+    el, nodes = mesh.elements, mesh.nodes
+    rng = np.random.default_rng(7)
+    sand = slice(4, 16)
+    el.vol[sand] *= rng.uniform(0.97, 1.03, 12)
+    nodes.v[:] = rng.normal(0.0, 50.0, nodes.v.shape)
+    v_star = nodes.v.copy()
+    settings = np.zeros(K.N_SETTINGS)
+    settings[K.S_STIFFNESS_THETA] = theta
+    h = np.diff(nodes.x[5:18]).min()
+    dt = 50.0 * h / np.sqrt(mesh.materials[el.mat[5], K.M_KAPPA] * el.vol[5] / el.mass[5])
+    work = integrate._work_arrays(mesh)
+    stiffness_stage(mesh.materials, nodes, el, mesh.bodies, work, settings, dt, 0.8 * dt, True)
+    expected, sand_elements = _dense_solution(mesh, v_star, dt, 0.8 * dt, theta)
+    assert len(sand_elements) == 12
+    ratio = el.vol[sand] / (el.vol0[sand] * mesh.materials[el.mat[5], K.M_CRIT_RATIO])
+    assert np.any(ratio < 1.0) and np.any(ratio > 1.0)
+    assert np.allclose(nodes.v, expected, rtol=1e-10, atol=1e-10 * np.abs(expected).max())
+    assert np.array_equal(nodes.v[:5], v_star[:5])
+    assert not np.allclose(nodes.v[5:], v_star[5:], rtol=1e-3)
+
+
+def test_wet_shell_against_the_converged_ladder():
+    """At the default mesh with merge floor 1e-7 s, t_a, I_s and peak p_d within 1 % of the Richardson estimate
+    of the explicit solver's ladder at all six stand-offs (measured: largest 0.71 %, peak p_d at 0.3 m),
+    in under a quarter of the explicit default's steps (45 168 against 228 823 when written); the energy
+    balance closes to 1e-3 (2.7e-4), the implicit update's numerical damping booked."""
+    ref = json.loads((Path(__file__).parent / "data" / "wet_ladder_reference.json").read_text())
+    assert ref["standoffs"] == list(LADDER_STANDOFFS)
+    ds = sandsim.run_charge(shell="wet", standoffs=LADDER_STANDOFFS, n_snapshots=0, settings=IMPLICIT)
+    for name in ("t_arrival", "I_s", "p_d_peak"):
+        error = ds[name].values / np.asarray(ref[name]["estimate"]) - 1.0
+        assert np.all(np.abs(error) < 0.01), (name, error)
+    assert ds.attrs["n_steps"] < 0.25 * ref["levels"][1]["n_steps"]
+    assert abs(float(ds.energy_balance_error)) < 1e-3
+
+
+def test_static_pressure_converges_to_the_paper():
+    """Peak p_s at 0.1 m, which the implicit update leaves far off at the default mesh (24 MPa, the explicit
+    solver 15.8 MPa), converges with the mesh: at 400 + 1600 elements (merge floor 2.5e-8 s) within 10 % of
+    the paper's 12 MPa (§5.2; 11.4 MPa when written, the explicit ladder's finest level 11.6 MPa)."""
+    ds = sandsim.run_charge(shell="wet", standoffs=[0.1], n_snapshots=0, n_elements_gas=400, n_elements_sand=1600,
+                            settings=SolverSettings(merge_dt=2.5e-8, implicit_stiffness=True),
+                            gas_viscosity=charge.CHARGE_GAS_VISCOSITY, sand_viscosity=charge.CHARGE_SAND_VISCOSITY)
+    assert float(ds.p_s_peak.sel(standoff=0.1)) == pytest.approx(12e6, rel=0.10)
+
+
+def test_bad_settings():
+    """θ outside [0.5, 1] and a planar mesh are refused before any work, naming the setting."""
+    with pytest.raises(ValueError, match=r"stiffness_theta=0.4 is outside the valid range \[0.5, 1.0\]"):
+        SolverSettings(implicit_stiffness=True, stiffness_theta=0.4).validate()
+    with pytest.raises(ValueError, match="implicit_stiffness=True is for spherical meshes"):
+        sandsim.run_slug(rho_init=0.6, e=0.01, v0=500.0, n_elements=20,
+                         settings=SolverSettings(implicit_stiffness=True))

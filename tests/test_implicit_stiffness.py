@@ -22,16 +22,17 @@ LADDER_STANDOFFS = (0.1, 0.2, 0.3, 0.5, 0.7, 0.9)
 IMPLICIT = SolverSettings(merge_dt=1e-7, implicit_stiffness=True)
 
 
-def _dense_solution(mesh, v_star, dt, dt_avg, theta):
+def _dense_solution(mesh, v_star, dt, dt_avg, theta, passes=4):
     """m (v - v*)/Δt_avg = Σ_k F_k(v): the sand's isotropic stress increments s_k = C_k (r_b² v_b - r_a² v_a)
     + η_k (v_b - v_a), C_k = θ Δt κ/V_k where consolidated or about to be, η_k = ρ (C_Q |Δv*| + C_L c) where
-    compressing; forces F_b = -s_k r_b², F_a = s_k r_a²."""
+    compressing; forces F_b = -s_k r_b², F_a = s_k r_a².  Elements whose stress σ^c(V) + C_k (r_b² v_b -
+    r_a² v_a) the solution makes tensile get C_k = 0 and the system is solved again.  Returns the velocities
+    and the elements that kept C_k > 0."""
     el, nodes, mat = mesh.elements, mesh.nodes, mesh.materials
     x = nodes.x
     n = x.shape[0]
-    matrix = np.diag(nodes.mass / dt_avg)
-    rhs = nodes.mass * v_star / dt_avg
     sand = [k for k in range(mesh.n_elements) if mat[el.mat[k], K.M_TYPE] == K.TYPE_GRANULAR]
+    coefficients = {}
     for k in sand:
         row = mat[el.mat[k]]
         a, b = el.left[k], el.left[k] + 1
@@ -39,17 +40,32 @@ def _dense_solution(mesh, v_star, dt, dt_avg, theta):
         vol_crit = el.vol0[k] * row[K.M_CRIT_RATIO]
         d_kk = (x[b] ** 2 * v_star[b] - x[a] ** 2 * v_star[a]) / vol
         stiff = vol < vol_crit or vol - vol_crit < -2.0 * d_kk * vol * dt
-        c_k = theta * dt * row[K.M_KAPPA] / vol if stiff else 0.0
         dv = v_star[b] - v_star[a]
         rho = el.mass[k] / vol
         sound = np.sqrt(row[K.M_KAPPA] / rho) if stiff else 0.0
         eta = rho * (-row[K.M_Q_QUADRATIC] * dv + row[K.M_Q_LINEAR] * sound) if dv < 0 else 0.0
-        increment = np.zeros(n)  # s_k = increment · v
-        increment[b] += c_k * x[b] ** 2 + eta
-        increment[a] -= c_k * x[a] ** 2 + eta
-        matrix[b] += x[b] ** 2 * increment
-        matrix[a] -= x[a] ** 2 * increment
-    return np.linalg.solve(matrix, rhs), sand
+        elastic = -row[K.M_KAPPA] * np.log(vol / vol_crit) if vol < vol_crit else 0.0  # pressure of Eq. 3.23
+        coefficients[k] = [theta * dt * row[K.M_KAPPA] / vol if stiff else 0.0, eta, elastic]
+    for _ in range(passes):
+        matrix = np.diag(nodes.mass / dt_avg)
+        for k, (c_k, eta, _) in coefficients.items():
+            a, b = el.left[k], el.left[k] + 1
+            increment = np.zeros(n)  # s_k = increment · v
+            increment[b] += c_k * x[b] ** 2 + eta
+            increment[a] -= c_k * x[a] ** 2 + eta
+            matrix[b] += x[b] ** 2 * increment
+            matrix[a] -= x[a] ** 2 * increment
+        v = np.linalg.solve(matrix, nodes.mass * v_star / dt_avg)
+        tensile = []
+        for k, (c_k, _, pressure) in coefficients.items():
+            a, b = el.left[k], el.left[k] + 1
+            if c_k > 0 and -pressure + c_k * (x[b] ** 2 * v[b] - x[a] ** 2 * v[a]) > 0:
+                tensile.append(k)
+        if not tensile:
+            break
+        for k in tensile:
+            coefficients[k][0] = 0.0
+    return v, sand, [k for k, c in coefficients.items() if c[0] > 0]
 
 
 @pytest.mark.parametrize("theta", [0.5, 1.0])
@@ -72,7 +88,7 @@ def test_the_solve_is_the_linearised_implicit_update(theta):
     dt = 50.0 * h / np.sqrt(mesh.materials[el.mat[5], K.M_KAPPA] * el.vol[5] / el.mass[5])
     work = integrate._work_arrays(mesh)
     stiffness_stage(mesh.materials, nodes, el, mesh.bodies, work, settings, dt, 0.8 * dt, True)
-    expected, sand_elements = _dense_solution(mesh, v_star, dt, 0.8 * dt, theta)
+    expected, sand_elements, _ = _dense_solution(mesh, v_star, dt, 0.8 * dt, theta)
     assert len(sand_elements) == 12
     ratio = el.vol[sand] / (el.vol0[sand] * mesh.materials[el.mat[5], K.M_CRIT_RATIO])
     assert np.any(ratio < 1.0) and np.any(ratio > 1.0)
@@ -81,10 +97,34 @@ def test_the_solve_is_the_linearised_implicit_update(theta):
     assert not np.allclose(nodes.v[5:], v_star[5:], rtol=1e-3)
 
 
+def test_sand_leaving_the_implicit_set():
+    """An expanding consolidated shell whose solve would put elements in tension: those leave the implicit
+    set, and the kernel matches the dense reference with the same rule (1e-10); without the rule the dense
+    solution differs."""
+    problem = charge.build_charge(shell="wet", n_elements_gas=4, n_elements_sand=12, n_snapshots=0,
+                                  settings=IMPLICIT)
+    mesh = problem.mesh
+    el, nodes = mesh.elements, mesh.nodes
+    sand = slice(4, 16)
+    el.vol[sand] *= 0.99999  # barely consolidated: 0.1 MPa of Eq. 3.23
+    nodes.v[5:] = np.linspace(0.0, 40.0, 13) ** 2 / 40.0  # expansion that grows outward
+    v_star = nodes.v.copy()
+    settings = np.zeros(K.N_SETTINGS)
+    settings[K.S_STIFFNESS_THETA] = 0.5
+    dt = 2e-7
+    work = integrate._work_arrays(mesh)
+    stiffness_stage(mesh.materials, nodes, el, mesh.bodies, work, settings, dt, dt, True)
+    expected, _, kept = _dense_solution(mesh, v_star, dt, dt, 0.5)
+    without_rule, _, _ = _dense_solution(mesh, v_star, dt, dt, 0.5, passes=1)
+    assert 0 < len(kept) < 12
+    assert np.allclose(nodes.v, expected, rtol=1e-10, atol=1e-10 * np.abs(expected).max())
+    assert not np.allclose(nodes.v, without_rule, rtol=1e-6)
+
+
 def test_wet_shell_against_the_converged_ladder():
     """At the default mesh with merge floor 1e-7 s, t_a, I_s and peak p_d within 1 % of the Richardson estimate
-    of the explicit solver's ladder at all six stand-offs (measured: largest 0.71 %, peak p_d at 0.3 m),
-    in under a quarter of the explicit default's steps (45 168 against 228 823 when written); the energy
+    of the explicit solver's ladder at all six stand-offs (measured: largest 0.76 %),
+    in under a quarter of the explicit default's steps (40 656 against 228 823 when written); the energy
     balance closes to 1e-3 (2.7e-4), the implicit update's numerical damping booked."""
     ref = json.loads((Path(__file__).parent / "data" / "wet_ladder_reference.json").read_text())
     assert ref["standoffs"] == list(LADDER_STANDOFFS)

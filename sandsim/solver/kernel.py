@@ -755,6 +755,53 @@ def _stiffness_weight(x, spherical):
     return x * x if spherical else 1.0
 
 
+@inlined
+def _stiffness_sweep(nodes, elements, work, k0, k1, inv_dt, spherical):
+    """Solve m (v - v*)/Δt_avg = -Σ ∂V/∂x s for the nodes of elements k0..k1 (Thomas algorithm), with the
+    increments s_k = C_k (r_b² v_b - r_a² v_a) + η_k (v_b - v_a) (``work.stiff_c``, ``work.stiff_eta``)."""
+    x = nodes.x
+    v = nodes.v
+    tri_c = work.tri_c
+    tri_d = work.tri_d
+    first = elements.left[k0]
+    last = elements.left[k1] + 1
+    for i in range(first, last + 1):
+        w = _stiffness_weight(x[i], spherical)
+        diag = nodes.mass[i] * inv_dt
+        lower = 0.0
+        upper = 0.0
+        if i > first:
+            kl = k0 + i - first - 1
+            diag += w * (work.stiff_c[kl] * w + work.stiff_eta[kl])
+            lower = -w * (work.stiff_c[kl] * _stiffness_weight(x[i - 1], spherical) + work.stiff_eta[kl])
+        if i < last:
+            kr = k0 + i - first
+            diag += w * (work.stiff_c[kr] * w + work.stiff_eta[kr])
+            upper = -w * (work.stiff_c[kr] * _stiffness_weight(x[i + 1], spherical) + work.stiff_eta[kr])
+        rhs = nodes.mass[i] * work.v_star[i] * inv_dt
+        if nodes.fixed[i]:
+            diag = 1.0
+            lower = 0.0
+            upper = 0.0
+            rhs = 0.0
+        if i > first:
+            inv = 1.0 / (diag - lower * tri_c[i - 1])
+            tri_c[i] = upper * inv
+            tri_d[i] = (rhs - lower * tri_d[i - 1]) * inv
+        else:
+            inv = 1.0 / diag
+            tri_c[i] = upper * inv
+            tri_d[i] = rhs * inv
+    v[last] = tri_d[last]
+    for i in range(last - 1, first - 1, -1):
+        v[i] = tri_d[i] - tri_c[i] * v[i + 1]
+
+
+STIFFNESS_ACTIVE_SET_PASSES = 4
+"""Most solves of one step while elements leave the implicit elastic set (each pass drops those that the last
+solve put in tension; after the last pass the stress of any left is clipped at zero in the next update)."""
+
+
 @called
 def implicit_stiffness(materials, nodes, elements, bodies, work, settings, dt, dt_avg, spherical):
     """The elastic consolidation stress (Eq. 3.23) and q of granular bodies implicit in the velocity update.
@@ -765,16 +812,17 @@ def implicit_stiffness(materials, nodes, elements, bodies, work, settings, dt, d
     with the secant coefficient of the last rates, -q = η (v_b - v_a),
     η = ρ (C_Q |Δv| + C_L c).  With θ >= 1/2 the update is stable at any
     step (it damps modes with ω Δt >> 1), which lifts the elastic limit Δr/c
-    of consolidated sand and q's own viscous limit.  Solved per body with the
-    Thomas algorithm; the stress increments of the solve are kept for
-    :func:`book_implicit_stiffness_work`.
+    of consolidated sand and q's own viscous limit.  Sand carries no tension
+    (Eq. 3.23 is zero above V_crit): an element whose linearised stress the
+    solve makes tensile leaves the implicit set and the body is solved again
+    (an active set, :data:`STIFFNESS_ACTIVE_SET_PASSES` at most).  Solved per
+    body with the Thomas algorithm; the stress increments of the solve are
+    kept for :func:`book_implicit_stiffness_work`.
     """
     x = nodes.x
     v = nodes.v
     theta = settings[S_STIFFNESS_THETA]
     inv_dt = 1.0 / dt_avg
-    tri_c = work.tri_c
-    tri_d = work.tri_d
     for bdy in range(bodies.first_el.shape[0]):
         k0 = bodies.first_el[bdy]
         k1 = bodies.last_el[bdy]
@@ -785,6 +833,8 @@ def implicit_stiffness(materials, nodes, elements, bodies, work, settings, dt, d
         ratio = materials[m, M_CRIT_RATIO]
         q_lin = materials[m, M_Q_LINEAR]
         q_quad = materials[m, M_Q_QUADRATIC]
+        for i in range(elements.left[k0], elements.left[k1] + 2):
+            work.v_star[i] = v[i]
         for k in range(k0, k1 + 1):
             a = elements.left[k]
             vol = elements.vol[k]
@@ -800,38 +850,20 @@ def implicit_stiffness(materials, nodes, elements, bodies, work, settings, dt, d
                 sound = math.sqrt(kappa / rho) if stiff else 0.0
                 eta = rho * (-q_quad * dv + q_lin * sound)
             work.stiff_eta[k] = eta
-        first = elements.left[k0]
-        last = elements.left[k1] + 1
-        for i in range(first, last + 1):
-            w = _stiffness_weight(x[i], spherical)
-            diag = nodes.mass[i] * inv_dt
-            lower = 0.0
-            upper = 0.0
-            if i > first:
-                kl = k0 + i - first - 1
-                diag += w * (work.stiff_c[kl] * w + work.stiff_eta[kl])
-                lower = -w * (work.stiff_c[kl] * _stiffness_weight(x[i - 1], spherical) + work.stiff_eta[kl])
-            if i < last:
-                kr = k0 + i - first
-                diag += w * (work.stiff_c[kr] * w + work.stiff_eta[kr])
-                upper = -w * (work.stiff_c[kr] * _stiffness_weight(x[i + 1], spherical) + work.stiff_eta[kr])
-            rhs = nodes.mass[i] * v[i] * inv_dt
-            if nodes.fixed[i]:
-                diag = 1.0
-                lower = 0.0
-                upper = 0.0
-                rhs = 0.0
-            if i > first:
-                inv = 1.0 / (diag - lower * tri_c[i - 1])
-                tri_c[i] = upper * inv
-                tri_d[i] = (rhs - lower * tri_d[i - 1]) * inv
-            else:
-                inv = 1.0 / diag
-                tri_c[i] = upper * inv
-                tri_d[i] = rhs * inv
-        v[last] = tri_d[last]
-        for i in range(last - 1, first - 1, -1):
-            v[i] = tri_d[i] - tri_c[i] * v[i + 1]
+        for _ in range(STIFFNESS_ACTIVE_SET_PASSES):
+            _stiffness_sweep(nodes, elements, work, k0, k1, inv_dt, spherical)
+            dropped = False
+            for k in range(k0, k1 + 1):
+                if work.stiff_c[k] == 0.0:
+                    continue
+                a = elements.left[k]
+                rate = _stiffness_weight(x[a + 1], spherical) * v[a + 1] - _stiffness_weight(x[a], spherical) * v[a]
+                stress = consolidation_stress(elements.vol[k], elements.vol0[k] * ratio, kappa)
+                if stress + work.stiff_c[k] * rate > 0.0:
+                    work.stiff_c[k] = 0.0
+                    dropped = True
+            if not dropped:
+                break
         # the increments the solve applied (kept for the energy ledger)
         for k in range(k0, k1 + 1):
             a = elements.left[k]

@@ -124,7 +124,8 @@ def test_sand_leaving_the_implicit_set():
 def test_wet_shell_against_the_converged_ladder():
     """At the default mesh with merge floor 1e-7 s, t_a, I_s and peak p_d within 1 % of the Richardson estimate
     of the explicit solver's ladder at all six stand-offs (measured: largest 0.76 %),
-    in under a quarter of the explicit default's steps (40 656 against 228 823 when written); the energy
+    in under a quarter of the steps of the explicit ladder's middle level, 200 + 800 elements (40 656 against
+    242 817 when written; the explicit default at 100 + 600 takes 228 823); the energy
     balance closes to 1e-3 (2.7e-4), the implicit update's numerical damping booked."""
     ref = json.loads((Path(__file__).parent / "data" / "wet_ladder_reference.json").read_text())
     assert ref["standoffs"] == list(LADDER_STANDOFFS)
@@ -132,6 +133,7 @@ def test_wet_shell_against_the_converged_ladder():
     for name in ("t_arrival", "I_s", "p_d_peak"):
         error = ds[name].values / np.asarray(ref[name]["estimate"]) - 1.0
         assert np.all(np.abs(error) < 0.01), (name, error)
+    assert ds.attrs["implicit_stiffness"] == 1 and ds.attrs["stiffness_theta"] == 0.5
     assert ds.attrs["n_steps"] < 0.25 * ref["levels"][1]["n_steps"]
     assert abs(float(ds.energy_balance_error)) < 1e-3
 

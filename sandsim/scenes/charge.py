@@ -846,6 +846,7 @@ def _charge_attrs(problem, stats):
         viscosity_sand_linear=sand_viscosity.linear, viscosity_sand_quadratic=sand_viscosity.quadratic,
         t_bin=scene["t_bin"], t_end=stats["time"], n_steps=stats["n_steps"], wall_time_s=stats["wall_time_s"],
         compile_time_s=stats["compile_time_s"], n_merges=stats["n_merges"], merge_dt=settings.merge_dt,
+        implicit_stiffness=int(settings.implicit_stiffness), stiffness_theta=settings.stiffness_theta,
         n_elements_final=stats["n_elements_final"], sandsim_version=__version__,
     )
     if sand is not None:

@@ -54,9 +54,11 @@ The time loop, one step (:func:`advance`)
 1. :func:`compute_forces` and :func:`step_size` (the step formula above);
 2. :func:`update_momentum` (v^{n+1/2} = v^{n-1/2} + Δt F/m);
 3. :func:`implicit_bagnold` (planar single body: the Bagnold stress implicit,
-   with the wall's hold and release);
+   with the wall's hold and release); :func:`implicit_stiffness` (with
+   ``S_IMPLICIT_STIFFNESS``, spherical shells: the sand's elastic stress and q
+   implicit, so that neither limits the step);
 4. :func:`apply_contacts` (body interfaces, then the rigid wall or a movable target);
-5. :func:`book_implicit_bagnold_work`, :func:`gas_work_volumes` (the volume
+5. :func:`book_implicit_bagnold_work`, :func:`book_implicit_stiffness_work`, :func:`gas_work_volumes` (the volume
    change through which the gas's stress did the work of steps 2-4, for an
    exactly energy-conserving gas update), :func:`move_nodes`;
 6. :func:`update_elements` (strain rates, the constitutive update per

@@ -469,6 +469,10 @@ CHARGE_ATTRS = {
     "dt_growth": ("1", "largest ratio of consecutive time steps"),
     "volume_limit": ("1", "largest relative volume change of an element in one step"),
     "stiff_volume_fraction": ("1", "volume limit of consolidated sand as a fraction of volume_limit"),
+    "implicit_stiffness": ("1", "1: the sand's elastic stress and artificial viscosity implicit in the velocity "
+                                "update; 0: explicit"),
+    "stiffness_theta": ("1", "the implicit elastic stress taken at x + theta dt v (acts only with "
+                             "implicit_stiffness = 1)"),
     "viscosity_gas_linear": ("1", "linear artificial-viscosity coefficient in the gases"),
     "viscosity_gas_quadratic": ("1", "quadratic artificial-viscosity coefficient in the gases"),
     "viscosity_sand_linear": ("1", "linear artificial-viscosity coefficient in the sand"),

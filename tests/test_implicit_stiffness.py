@@ -68,6 +68,16 @@ def _dense_solution(mesh, v_star, dt, dt_avg, theta, passes=4):
     return v, sand, [k for k, c in coefficients.items() if c[0] > 0]
 
 
+def _consistent_stress(mesh, sand):
+    """Element stresses as the element update leaves them: Eq. 3.23 at the (edited) volumes, no Bagnold part."""
+    el, mat = mesh.elements, mesh.materials
+    row = mat[el.mat[sand.start]]
+    ratio = el.vol[sand] / (el.vol0[sand] * row[K.M_CRIT_RATIO])
+    el.sig_dynamic_r[sand] = 0.0
+    el.sig_r[sand] = np.where(ratio < 1.0, row[K.M_KAPPA] * np.log(np.minimum(ratio, 1.0)), 0.0)
+    el.sig_t[sand] = el.sig_r[sand]
+
+
 @pytest.mark.parametrize("theta", [0.5, 1.0])
 def test_the_solve_is_the_linearised_implicit_update(theta):
     """The kernel's Thomas solve against a dense numpy solve of the same system (1e-10), on a small wet
@@ -80,6 +90,7 @@ def test_the_solve_is_the_linearised_implicit_update(theta):
     rng = np.random.default_rng(7)
     sand = slice(4, 16)
     el.vol[sand] *= rng.uniform(0.97, 1.03, 12)
+    _consistent_stress(mesh, sand)
     nodes.v[:] = rng.normal(0.0, 50.0, nodes.v.shape)
     v_star = nodes.v.copy()
     settings = np.zeros(K.N_SETTINGS)
@@ -107,6 +118,7 @@ def test_sand_leaving_the_implicit_set():
     el, nodes = mesh.elements, mesh.nodes
     sand = slice(4, 16)
     el.vol[sand] *= 0.99999  # barely consolidated: 0.1 MPa of Eq. 3.23
+    _consistent_stress(mesh, sand)
     nodes.v[5:] = np.linspace(0.0, 40.0, 13) ** 2 / 40.0  # expansion that grows outward
     v_star = nodes.v.copy()
     settings = np.zeros(K.N_SETTINGS)
@@ -123,8 +135,8 @@ def test_sand_leaving_the_implicit_set():
 
 def test_wet_shell_against_the_converged_ladder():
     """At the default mesh with merge floor 1e-7 s, t_a, I_s and peak p_d within 1 % of the Richardson estimate
-    of the explicit solver's ladder at all six stand-offs (measured: largest 0.76 %),
-    in under a quarter of the steps of the explicit ladder's middle level, 200 + 800 elements (40 656 against
+    of the explicit solver's ladder at all six stand-offs (measured: largest 0.81 %),
+    in under a quarter of the steps of the explicit ladder's middle level, 200 + 800 elements (40 353 against
     242 817 when written; the explicit default at 100 + 600 takes 228 823); the energy
     balance closes to 1e-3 (2.7e-4), the implicit update's numerical damping booked."""
     ref = json.loads((Path(__file__).parent / "data" / "wet_ladder_reference.json").read_text())

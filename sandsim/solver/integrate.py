@@ -382,8 +382,7 @@ def _work_arrays(mesh):
                   inv_vol_crit=np.zeros(n_nodes), root_scale=np.zeros(n_nodes), root=np.zeros(n_nodes),
                   g=np.zeros(n_nodes), free=np.zeros(n_nodes), step_length=np.zeros(n_nodes),
                   step_visc=np.zeros(n_nodes), step_c2=np.zeros(n_nodes), step_rate=np.zeros(n_nodes),
-                  step_limit=np.zeros(n_nodes), stiff_c=np.zeros(n_nodes), stiff_eta=np.zeros(n_nodes),
-                  stiff_ds=np.zeros(n_nodes))
+                  step_limit=np.zeros(n_nodes), stiff_c=np.zeros(n_nodes), stiff_eta=np.zeros(n_nodes))
 
 
 def _check_status(problem, status, clock):

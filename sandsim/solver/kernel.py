@@ -311,12 +311,13 @@ Records = namedtuple("Records", ["wall", "wall_bins", "front_bins", "snap_t", "s
 Work = namedtuple("Work", ["v_star", "v_old", "acc", "tri_c", "tri_d", "contact_v_old", "wall_v_old",
                            "gas_work_volume", "coupling", "inv_vol_crit", "root_scale", "root", "g", "free",
                            "step_length", "step_visc", "step_c2", "step_rate", "step_limit",
-                           "stiff_c", "stiff_eta", "stiff_ds"])
+                           "stiff_c", "stiff_eta"])
 """Scratch arrays of one step (explicit predictor, old velocities, accelerations, Thomas sweep, gas work volumes),
 the planar slug's fast path's per-element state (viscous couplings μ/h, 1/V_crit, ρ̄_max/(ρ̄_init V0), the
 cube root (ρ̄_max/ρ̄)^{1/3} of the last step, g (Eq. 3.18) at the current volume and the free-flight flags),
-and the inputs of each element's stable step (:func:`_element_step`: thickness, a, c², |ε̇_kk|, volume limit;
-thickness 0: the step is already set)."""
+the inputs of each element's stable step (:func:`_element_step`: thickness, a, c², |ε̇_kk|, volume limit;
+thickness 0: the step is already set), and the implicit stiffness's coefficients C_k and η_k, then the stress
+increments its solve applied (:func:`implicit_stiffness`)."""
 
 
 # =============================================================================
@@ -860,7 +861,8 @@ def implicit_stiffness(materials, nodes, elements, bodies, work, settings, dt, d
                     continue
                 a = elements.left[k]
                 rate = _stiffness_weight(x[a + 1], spherical) * v[a + 1] - _stiffness_weight(x[a], spherical) * v[a]
-                stress = consolidation_stress(elements.vol[k], elements.vol0[k] * ratio, kappa)
+                # the consolidation stress of Eq. 3.23 at V^n, as the element update left it
+                stress = elements.sig_r[k] - elements.sig_dynamic_r[k]
                 if stress + work.stiff_c[k] * rate > 0.0:
                     work.stiff_c[k] = 0.0
                     dropped = True

@@ -64,6 +64,11 @@ GAS_QOIS = ("L1_density",)
 QOI_UNITS = dict(I_ratio="1", p_plateau="Pa", p_peak="Pa", t_pulse="s", p_impact="Pa", t_arrival="s", I_s="Pa s",
                  p_d_peak="Pa", p_s_peak="Pa", p_so_peak="Pa", i_so="Pa s", t_so_arrival="s", L1_density="1")
 
+IMPLICIT_STIFFNESS_MERGE_DT = 1e-7
+"""The wet shell's merge floor [s] at the paper mesh with the implicit stiffness: the step no longer follows the
+elastic limit, so the floor that keeps elements from thinning without bound is set against the Bagnold limit
+(0.76 % from the converged ladder at the default mesh, ``tests/test_implicit_stiffness.py``)."""
+
 GAS_N_ELEMENTS = 200
 """Elements of the Sod and Noh problems at ladder scale 1."""
 GAS_T_END = dict(sod=0.2, noh=0.6)
@@ -77,6 +82,7 @@ class OptionSet:
     name : short label (the ``option`` coordinate)
     description : what it changes
     cfl : CFL number; implicit_bagnold : slug velocity update
+    implicit_stiffness : the sand shells' elastic stress and q implicit (``SolverSettings.implicit_stiffness``)
     merge_dt : merge floor [s] of the charges (None: ``PAPER_MERGE_DT``, the floor at the paper mesh)
     merge_rule : "scaled" divides merge_dt by the level scale, so that the floor
         keeps its ratio to the elements' stable step as the mesh is refined (a
@@ -91,18 +97,21 @@ class OptionSet:
     description: str
     cfl: float | None = None
     implicit_bagnold: bool | None = None
+    implicit_stiffness: bool | None = None
     merge_dt: float | None = None
     merge_rule: str = "scaled"
     viscosity: tuple | None = None
     max_scale: float | None = None
 
     def settings(self, base):
-        """``base`` (the scene's default :class:`SolverSettings`) with this option's CFL and Bagnold changes."""
+        """``base`` (the scene's default :class:`SolverSettings`) with this option's CFL and implicit updates."""
         changes = {}
         if self.cfl is not None:
             changes["cfl"] = self.cfl
         if self.implicit_bagnold is not None:
             changes["implicit_bagnold"] = self.implicit_bagnold
+        if self.implicit_stiffness is not None:
+            changes["implicit_stiffness"] = self.implicit_stiffness
         return base.replace(**changes)
 
     def charge_merge_dt(self, scale, default_merge_dt):
@@ -162,7 +171,9 @@ def study_families(quick=False):
       element counts gives).  Further options: CFL 0.25, CFL 0.9, viscosity
       (0.1, 1.0) (to scale 2), and fixed floors merge_dt 5e-9, 1e-8 (to scale 1;
       steps grow as 1/merge_dt: ≈ 0.45 million at 5e-9 s, ≈ 15 s a run) and 5e-8 s
-      (to scale 2), wet/dry only.
+      (to scale 2), wet/dry only.  The wet shell adds ``implicit_stiffness``: the
+      sand's elastic stress and q implicit, with the merge floor 1e-7 s at scale 1
+      scaled as 1/scale (the new solver beside today's on the same axes).
     * Sod and Noh: 50 → 1600 elements (scales 1/4 … 8 of the default 200),
       options default, CFL 0.25, CFL 0.9, viscosity (0.1, 1.0).
 
@@ -184,6 +195,7 @@ def study_families(quick=False):
                      OptionSet("explicit_bagnold", "explicit Bagnold update", implicit_bagnold=False))
         sand_opts = (OptionSet("default", "charges: merge_dt scaled 1/scale (the library value at scale 1)"),
                      OptionSet("merge_5e-8", "fixed merge_dt 5e-8 s", merge_dt=5e-8, merge_rule="fixed"))
+        wet_opts = sand_opts
         bare_opts = (OptionSet("default", default_desc), OptionSet("cfl_0.9", "CFL 0.9", cfl=0.9))
         gas_opts = (OptionSet("default", default_desc), OptionSet("cfl_0.9", "CFL 0.9", cfl=0.9))
         loose_opts = slug_opts
@@ -212,6 +224,10 @@ def study_families(quick=False):
             OptionSet("merge_1e-8", "fixed merge_dt 1e-8 s", merge_dt=1e-8, merge_rule="fixed", max_scale=1.0),
             OptionSet("merge_5e-8", "fixed merge_dt 5e-8 s", merge_dt=5e-8, merge_rule="fixed", max_scale=2.0),
         )
+        wet_opts = sand_opts + (
+            OptionSet("implicit_stiffness", f"elastic stress and q of the sand implicit, merge_dt "
+                      f"{IMPLICIT_STIFFNESS_MERGE_DT:g} s / scale", implicit_stiffness=True,
+                      merge_dt=IMPLICIT_STIFFNESS_MERGE_DT),)
         gas_opts = (OptionSet("default", default_desc),) + common(None) + (
             OptionSet("viscosity_low", f"artificial viscosity ({low_visc[0]:g}, {low_visc[1]:g})", viscosity=low_visc),)
     n_slug = PAPER_N_ELEMENTS
@@ -222,7 +238,7 @@ def study_families(quick=False):
         Family("dense_slug", "slug", dict(rho_init=0.6, e=0.01, v0=500.0), slug_scales, slug_opts,
                description=f"slug rho_init=0.6, e=0.01, v0=500 m/s (scale 1: {n_slug} elements)"),
         Family("dry", "charge", dict(shell="dry"), charge_scales, sand_opts, description="dry sand shell"),
-        Family("wet", "charge", dict(shell="wet"), charge_scales, sand_opts, description="wet sand shell"),
+        Family("wet", "charge", dict(shell="wet"), charge_scales, wet_opts, description="wet sand shell"),
         Family("bare", "charge", dict(shell="bare"), charge_scales, bare_opts,
                description=f"bare charge in air (scale 1: the paper's {PAPER_N_ELEMENTS_GAS} gas, 1 mm air; library "
                            f"default {bare_mesh.n_elements_gas} gas, {bare_mesh.air_spacing * 1e3:g} mm air, "

@@ -19,7 +19,7 @@ import xarray as xr
 
 from ... import SolverSettings
 from .cases import BaseSizes, case_kwargs, log_line, median_call, scaled_count
-from .families import STANDOFFS, family_quantities, qoi_values, quantity_label
+from .families import IMPLICIT_STIFFNESS_MERGE_DT, STANDOFFS, family_quantities, qoi_values, quantity_label
 from .references import fitted_exponent, relative_change
 
 CHARGE_FIXED_END = 5.0e-3
@@ -93,6 +93,9 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
     * ``record_profiles_loose_slug`` / ``snapshots_<shell>``: profiles or
       snapshots off (the study's setting) vs on (the scene default).
     * ``implicit_bagnold_<slug>``: implicit vs explicit Bagnold update.
+    * ``implicit_stiffness_wet``: the wet shell with the sand's elastic stress
+      and q implicit (merge_dt 1e-7 s / scale) vs the explicit update at the
+      level's default floor.
     * ``free_flight_<slug>``: loose, non-compressing, unstressed elements skip
       the constitutive update vs every element updated every step.
     * ``structural_*``: bodies a scene does not model (no gas for the slug, no
@@ -272,6 +275,19 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
             f"free_flight_{name}", name, "no constitutive update for loose elements that neither compress nor carry "
             "stress (far from rho_crit) vs updating every element every step", "measured", t_with, t_without,
             ds_with.attrs["n_steps"], ds_without.attrs["n_steps"],
+            changes=_changes(qoi_values(fam, ds_without), qoi_values(fam, ds_with))))
+
+    # the wet shell's implicit stiffness: lifts the elastic limit of its consolidated sand
+    if "wet" in fams:
+        fam = fams["wet"]
+        t_without, ds_without = base_charge("wet")
+        settings = case_kwargs(fam, default_opt(fam), scale, sizes)["settings"].replace(
+            implicit_stiffness=True, merge_dt=IMPLICIT_STIFFNESS_MERGE_DT / scale)
+        t_with, ds_with = median_call(charge_call(fam, settings=settings), repeats)
+        entries.append(SkipResult(
+            "implicit_stiffness_wet", "wet", f"the sand's elastic stress and q implicit, merge_dt "
+            f"{IMPLICIT_STIFFNESS_MERGE_DT / scale:g} s vs explicit at the level's default floor", "measured",
+            t_with, t_without, ds_with.attrs["n_steps"], ds_without.attrs["n_steps"],
             changes=_changes(qoi_values(fam, ds_without), qoi_values(fam, ds_with))))
 
     # (f) structural: bodies a scene does not model

@@ -216,13 +216,13 @@ def test_ctrl_c_stops_a_running_cli_within_two_seconds(tmp_path):
         _wait_for(proc, "solver running", timeout=120)
         start = time.monotonic()
         proc.send_signal(signal.SIGINT)
-        proc.wait(timeout=10)
+        # keep reading both pipes while waiting: a child blocked on a full pipe could not exit
+        _, err = proc.communicate(timeout=10)
         elapsed = time.monotonic() - start
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    err = proc.stderr.read()
     assert proc.returncode == 130, err
     assert "interrupted" in err
     assert elapsed < 2.0

@@ -210,8 +210,11 @@ def test_ctrl_c_stops_a_running_cli_within_two_seconds(tmp_path):
     sandsim.run_slug(n_elements=8)  # the compiled kernel in numba's cache, shared with the child
     out = tmp_path / "slow.nc"
     env = dict(os.environ)
+    # Ctrl-C in a terminal: a suite started in the background (nohup, `&`) would hand the child an ignored SIGINT,
+    # and Python installs no KeyboardInterrupt handler for an ignored signal
     proc = subprocess.Popen([sys.executable, "-m", "sandsim", "slug", "--n-elements", "20000", "--out", str(out)],
-                            stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env, cwd=tmp_path)
+                            stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env, cwd=tmp_path,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         _wait_for(proc, "solver running", timeout=120)
         start = time.monotonic()

@@ -150,6 +150,21 @@ def test_wet_shell_against_the_converged_ladder():
     assert abs(float(ds.energy_balance_error)) < 1e-3
 
 
+@pytest.mark.xfail(strict=True, reason="known: on 1200 sand elements the compression pulse inside the shell lifts "
+                                      "the peak p_d at 0.1 m 8 % above the ladder (800 and 2400 elements: < 0.5 %)")
+def test_peak_dynamic_pressure_near_the_charge_on_a_finer_sand_mesh():
+    """200 + 1200 elements at merge floor 5e-8 s: peak p_d at 0.1 m within 1 % of the ladder's estimate (measured
+    +7.8 %; the other 17 quantities within 0.36 %)."""
+    ref = json.loads((Path(__file__).parent / "data" / "wet_ladder_reference.json").read_text())
+    ds = sandsim.run_charge(shell="wet", standoffs=LADDER_STANDOFFS, n_snapshots=0, n_elements_gas=200,
+                            n_elements_sand=1200, settings=SolverSettings(merge_dt=5e-8, implicit_stiffness=True))
+    for name in ("t_arrival", "I_s"):
+        assert np.all(np.abs(ds[name].values / np.asarray(ref[name]["estimate"]) - 1.0) < 0.01), name
+    error = ds.p_d_peak.values / np.asarray(ref["p_d_peak"]["estimate"]) - 1.0
+    assert np.all(np.abs(error[1:]) < 0.01), error
+    assert abs(error[0]) < 0.01, error
+
+
 def test_static_pressure_converges_to_the_paper():
     """Peak p_s at 0.1 m, which the implicit update leaves far off at the default mesh (24 MPa, the explicit
     solver 15.8 MPa), converges with the mesh: at 400 + 1600 elements (merge floor 2.5e-8 s) within 10 % of

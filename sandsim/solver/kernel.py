@@ -647,6 +647,28 @@ def _onset_viscosity(v_star, nodes, elements, materials, n_el, all_elements):
 
 
 @inlined
+def _thomas_row(tri_c, tri_d, i, first, diag, lower, upper, rhs):
+    """Row i of the Thomas algorithm's forward sweep for lower v_{i-1} + diag v_i + upper v_{i+1} = rhs (row
+    ``first`` starts the sweep)."""
+    if i > first:
+        inv = 1.0 / (diag - lower * tri_c[i - 1])
+        tri_c[i] = upper * inv
+        tri_d[i] = (rhs - lower * tri_d[i - 1]) * inv
+    else:
+        inv = 1.0 / diag
+        tri_c[i] = upper * inv
+        tri_d[i] = rhs * inv
+
+
+@inlined
+def _thomas_back(v, tri_c, tri_d, first, last):
+    """The Thomas algorithm's back substitution over rows ``first``..``last``."""
+    v[last] = tri_d[last]
+    for i in range(last - 1, first - 1, -1):
+        v[i] = tri_d[i] - tri_c[i] * v[i + 1]
+
+
+@inlined
 def _implicit_bagnold_velocities(nodes, mu, work, n_el, dt_avg, held_node, held_v):
     """Velocities with the Bagnold stress implicit: m (v - v*)/Δt = Σ ±μ (v_b - v_a)/h (planar, one body).
 
@@ -681,17 +703,8 @@ def _implicit_bagnold_velocities(nodes, mu, work, n_el, dt_avg, held_node, held_
             lower = -c_left
             upper = -c_right
             rhs = nodes.mass[i] * v_star[i] * inv_dt
-        if i > 0:
-            inv = 1.0 / (diag - lower * tri_c[i - 1])
-            tri_c[i] = upper * inv
-            tri_d[i] = (rhs - lower * tri_d[i - 1]) * inv
-        else:
-            inv = 1.0 / diag
-            tri_c[i] = upper * inv
-            tri_d[i] = rhs * inv
-    v[n - 1] = tri_d[n - 1]
-    for i in range(n - 2, -1, -1):
-        v[i] = tri_d[i] - tri_c[i] * v[i + 1]
+        _thomas_row(tri_c, tri_d, i, 0, diag, lower, upper, rhs)
+    _thomas_back(v, tri_c, tri_d, 0, n - 1)
 
 
 @called
@@ -787,17 +800,8 @@ def _stiffness_sweep(nodes, elements, work, k0, k1, inv_dt, spherical):
             lower = 0.0
             upper = 0.0
             rhs = 0.0
-        if i > first:
-            inv = 1.0 / (diag - lower * tri_c[i - 1])
-            tri_c[i] = upper * inv
-            tri_d[i] = (rhs - lower * tri_d[i - 1]) * inv
-        else:
-            inv = 1.0 / diag
-            tri_c[i] = upper * inv
-            tri_d[i] = rhs * inv
-    v[last] = tri_d[last]
-    for i in range(last - 1, first - 1, -1):
-        v[i] = tri_d[i] - tri_c[i] * v[i + 1]
+        _thomas_row(tri_c, tri_d, i, first, diag, lower, upper, rhs)
+    _thomas_back(v, tri_c, tri_d, first, last)
 
 
 STIFFNESS_ACTIVE_SET_PASSES = 4

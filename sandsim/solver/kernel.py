@@ -805,8 +805,9 @@ def _stiffness_sweep(nodes, elements, work, k0, k1, inv_dt, spherical):
 
 
 STIFFNESS_ACTIVE_SET_PASSES = 4
-"""Most solves of one step while elements leave the implicit elastic set (each pass drops those that the last
-solve put in tension; after the last pass the stress of any left is clipped at zero in the next update)."""
+"""Most solves of one step while elements leave the implicit elastic set (each solve but the last drops those it
+put in tension; an element still tensile after the last solve keeps its linearised stress for that step, and its
+work is booked like the others')."""
 
 
 @called
@@ -857,8 +858,10 @@ def implicit_stiffness(materials, nodes, elements, bodies, work, settings, dt, d
                 sound = math.sqrt(kappa / rho) if stiff else 0.0
                 eta = rho * (-q_quad * dv + q_lin * sound)
             work.stiff_eta[k] = eta
-        for _ in range(STIFFNESS_ACTIVE_SET_PASSES):
+        for solve in range(STIFFNESS_ACTIVE_SET_PASSES):
             _stiffness_sweep(nodes, elements, work, k0, k1, inv_dt, spherical)
+            if solve == STIFFNESS_ACTIVE_SET_PASSES - 1:
+                break
             dropped = False
             for k in range(k0, k1 + 1):
                 if work.stiff_c[k] == 0.0:

@@ -18,7 +18,8 @@ Time step (per element, every step):
     Δt_j = Δr / (a + sqrt(a² + c²)),  a = μ_t/(ρ Δr) + C_L c + 2 C_Q |Δv|
 with c the elastic or acoustic wave speed (kept for sand that is consolidated
 or could reconsolidate within a step), μ_t the tangent of the Bagnold
-viscosity, and the artificial-viscosity terms; also Δt_j <= f_V / |ε̇_kk| so
+viscosity, and the artificial-viscosity terms (the sand's c and q terms are
+left out where :func:`implicit_stiffness` carries its elastic stress and q); also Δt_j <= f_V / |ε̇_kk| so
 that no element changes volume by more than a fraction f_V in a step.  The
 global step is CFL × min_j Δt_j, limited in growth per step.
 

@@ -14,7 +14,9 @@ runs the paper's meshes, on which the speed targets are stated: slug 120
 elements at CFL 0.5; charges 100 gas + 400 sand elements, bare 1 mm air, merge
 floor 2e-8 s.  ``--mesh default`` runs the library defaults, which the
 work-precision study chose for 1 % accuracy (slug 480 elements at CFL 0.5;
-dry 25 + 400 with viscosity (0.1, 1.0), wet 100 + 600; bare 400 gas + 0.55 mm air).
+dry 25 + 400 with viscosity (0.1, 1.0), wet 100 + 600; bare 400 gas + 0.55 mm air).  A fourth
+charge case is the wet shell with ``SolverSettings(merge_dt=1e-7, implicit_stiffness=True)`` on the same
+mesh.
 
 Procedure: one warm-up call first, timed and reported separately (it includes
 the numba JIT compilation, or loading the compiled code from the cache), then
@@ -106,19 +108,27 @@ def slug_cases(mesh="paper"):
     return cases
 
 
+IMPLICIT_WET_MERGE_DT = 1e-7
+"""Merge floor [s] of the wet shell with the implicit stiffness (its fast setting, on either mesh)."""
+
+
 def charge_cases(mesh="paper", package=None):
     """(label, kwargs) of the three shells; ``mesh``: "paper" (100 + 400, 1 mm air) or "default".
 
-    ``package``: the sandsim package whose classes the arguments are made of (default: this one)."""
+    Where the package has ``SolverSettings.implicit_stiffness``, a fourth case: the wet shell with it, at
+    merge floor :data:`IMPLICIT_WET_MERGE_DT` (a baseline without it has three cases; the comparison pairs
+    the first three).  ``package``: the sandsim package whose classes the arguments are made of (default:
+    this one)."""
+    import dataclasses
+    import importlib
+
+    root = package.__name__ if package is not None else __name__.split(".")[0]
+    SolverSettings = importlib.import_module(root).SolverSettings
+    charge = importlib.import_module(f"{root}.scenes.charge")
     cases = []
     for shell in CHARGE_SHELLS:
         kwargs = dict(shell=shell)
         if mesh == "paper":
-            import importlib
-
-            root = package.__name__ if package is not None else __name__.split(".")[0]
-            SolverSettings = importlib.import_module(root).SolverSettings
-            charge = importlib.import_module(f"{root}.scenes.charge")
             kwargs.update(n_elements_gas=charge.PAPER_N_ELEMENTS_GAS,
                           settings=SolverSettings(merge_dt=charge.PAPER_MERGE_DT))
             if shell == "bare":
@@ -126,6 +136,11 @@ def charge_cases(mesh="paper", package=None):
             else:
                 kwargs["n_elements_sand"] = charge.PAPER_N_ELEMENTS_SAND
         cases.append((f"shell={shell}", kwargs))
+    if "implicit_stiffness" in {f.name for f in dataclasses.fields(SolverSettings)}:
+        kwargs = dict(shell="wet", settings=SolverSettings(merge_dt=IMPLICIT_WET_MERGE_DT, implicit_stiffness=True))
+        if mesh == "paper":
+            kwargs.update(n_elements_gas=charge.PAPER_N_ELEMENTS_GAS, n_elements_sand=charge.PAPER_N_ELEMENTS_SAND)
+        cases.append(("shell=wet implicit_stiffness", kwargs))
     return cases
 
 

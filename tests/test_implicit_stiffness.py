@@ -19,7 +19,7 @@ from sandsim.solver import integrate
 from sandsim.solver import kernel as K
 
 LADDER_STANDOFFS = (0.1, 0.2, 0.3, 0.5, 0.7, 0.9)
-IMPLICIT = SolverSettings(merge_dt=1e-7, implicit_stiffness=True)
+IMPLICIT = SolverSettings(merge_dt=charge.IMPLICIT_WET_MERGE_DT, implicit_stiffness=True)
 
 
 def _dense_solution(mesh, v_star, dt, dt_avg, theta, passes=4):

@@ -108,18 +108,13 @@ def slug_cases(mesh="paper"):
     return cases
 
 
-IMPLICIT_WET_MERGE_DT = 1e-7
-"""Merge floor [s] of the wet shell with the implicit stiffness (its fast setting, on either mesh)."""
-
-
 def charge_cases(mesh="paper", package=None):
     """(label, kwargs) of the three shells; ``mesh``: "paper" (100 + 400, 1 mm air) or "default".
 
-    Where the package has ``SolverSettings.implicit_stiffness``, a fourth case: the wet shell with it, at
-    merge floor :data:`IMPLICIT_WET_MERGE_DT` (a baseline without it has three cases; the comparison pairs
-    the first three).  ``package``: the sandsim package whose classes the arguments are made of (default:
+    Where the package has the implicit stiffness, a fourth case: the wet shell with it, at its merge floor
+    ``scenes.charge.IMPLICIT_WET_MERGE_DT`` (a baseline without it has three cases; the comparison pairs the
+    first three).  ``package``: the sandsim package whose classes the arguments are made of (default:
     this one)."""
-    import dataclasses
     import importlib
 
     root = package.__name__ if package is not None else __name__.split(".")[0]
@@ -136,8 +131,9 @@ def charge_cases(mesh="paper", package=None):
             else:
                 kwargs["n_elements_sand"] = charge.PAPER_N_ELEMENTS_SAND
         cases.append((f"shell={shell}", kwargs))
-    if "implicit_stiffness" in {f.name for f in dataclasses.fields(SolverSettings)}:
-        kwargs = dict(shell="wet", settings=SolverSettings(merge_dt=IMPLICIT_WET_MERGE_DT, implicit_stiffness=True))
+    merge_dt = getattr(charge, "IMPLICIT_WET_MERGE_DT", None)
+    if merge_dt is not None:
+        kwargs = dict(shell="wet", settings=SolverSettings(merge_dt=merge_dt, implicit_stiffness=True))
         if mesh == "paper":
             kwargs.update(n_elements_gas=charge.PAPER_N_ELEMENTS_GAS, n_elements_sand=charge.PAPER_N_ELEMENTS_SAND)
         cases.append(("shell=wet implicit_stiffness", kwargs))

@@ -152,6 +152,13 @@ elements leave i_so 1.1 % off at 0.1 m); the merge floor is the 300-element
 one divided by the refinement."""
 
 
+IMPLICIT_WET_MERGE_DT = 1e-7
+"""The wet shell's merge floor [s] with ``SolverSettings.implicit_stiffness`` (its fast setting, at the paper and
+the default mesh): the step no longer follows the elastic limit, so the floor that keeps elements from thinning
+without bound is set against the Bagnold limit (at the default mesh 0.81 % from the converged ladder,
+``tests/test_implicit_stiffness.py``)."""
+
+
 def charge_radius(mass, density):
     """Radius of a sphere of explosive [m]: (3 M / 4πρ)^{1/3}."""
     return (3.0 * mass / (4.0 * math.pi * density)) ** (1.0 / 3.0)

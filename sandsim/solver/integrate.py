@@ -75,8 +75,9 @@ class SolverSettings:
     implicit_stiffness : treat the elastic consolidation stress (Eq. 3.23) and
         the artificial viscosity of granular bodies implicitly in the velocity
         update (linearised, solved per body), which lifts the elastic step
-        limit Δr/c of consolidated sand and q's viscous limit (the wet shell);
-        the Bagnold stress stays explicit; the general loop only
+        limit Δr/c of consolidated sand and q's viscous limit (the wet shell,
+        with ``scenes.charge.IMPLICIT_WET_MERGE_DT``); the Bagnold stress stays
+        explicit; spherical meshes only (a planar one is refused)
     stiffness_theta : the implicit elastic stress is taken at the volume
         x^n + θ Δt v^{n+1/2}, θ in [0.5, 1]: 0.5 (the default) is the least
         damping θ that is stable at any step, 1 damps the most

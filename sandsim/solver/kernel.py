@@ -773,6 +773,12 @@ def _stiffness_weight(x, spherical):
 
 
 @inlined
+def _volume_rate(x, v, a, spherical):
+    """dV/dt of the element on nodes a, a+1 at velocities ``v``: r_b² v_b - r_a² v_a (planar: v_b - v_a)."""
+    return _stiffness_weight(x[a + 1], spherical) * v[a + 1] - _stiffness_weight(x[a], spherical) * v[a]
+
+
+@inlined
 def _stiffness_sweep(nodes, elements, work, k0, k1, inv_dt, spherical):
     """Solve m (v - v*)/Δt_avg = -Σ ∂V/∂x s for the nodes of elements k0..k1 (Thomas algorithm), with the
     increments s_k = C_k (r_b² v_b - r_a² v_a) + η_k (v_b - v_a) (``work.stiff_c``, ``work.stiff_eta``)."""
@@ -849,7 +855,7 @@ def implicit_stiffness(materials, nodes, elements, bodies, work, settings, dt, d
             vol = elements.vol[k]
             vol_crit = elements.vol0[k] * ratio
             dv = v[a + 1] - v[a]
-            d_kk = (_stiffness_weight(x[a + 1], spherical) * v[a + 1] - _stiffness_weight(x[a], spherical) * v[a]) / vol
+            d_kk = _volume_rate(x, v, a, spherical) / vol
             # consolidated, or could reconsolidate within the step (as in :func:`_consolidation`)
             stiff = vol < vol_crit or vol - vol_crit < -2.0 * d_kk * vol * dt
             work.stiff_c[k] = theta * dt * kappa / vol if stiff else 0.0
@@ -868,7 +874,7 @@ def implicit_stiffness(materials, nodes, elements, bodies, work, settings, dt, d
                 if work.stiff_c[k] == 0.0:
                     continue
                 a = elements.left[k]
-                rate = _stiffness_weight(x[a + 1], spherical) * v[a + 1] - _stiffness_weight(x[a], spherical) * v[a]
+                rate = _volume_rate(x, v, a, spherical)
                 # the consolidation stress of Eq. 3.23 at V^n, as the element update left it
                 stress = elements.sig_r[k] - elements.sig_dynamic_r[k]
                 if stress + work.stiff_c[k] * rate > 0.0:
@@ -879,8 +885,7 @@ def implicit_stiffness(materials, nodes, elements, bodies, work, settings, dt, d
         # the increments the solve applied (kept for the energy ledger)
         for k in range(k0, k1 + 1):
             a = elements.left[k]
-            rate = _stiffness_weight(x[a + 1], spherical) * v[a + 1] - _stiffness_weight(x[a], spherical) * v[a]
-            work.stiff_c[k] *= rate
+            work.stiff_c[k] *= _volume_rate(x, v, a, spherical)
             work.stiff_eta[k] *= v[a + 1] - v[a]
 
 
@@ -1296,12 +1301,13 @@ def transient_step_floor(dt_min, cfl):
 
 
 @inlined
-def _update_granular(materials, m, vol, kin, old, dt, implicit_now):
+def _update_granular(materials, m, vol, kin, old, dt, implicit_now, stiffness_implicit):
     """Granular sand, Eq. 3.22: Bagnold dynamic stress plus consolidation stress, q and the step terms.
 
     Scalars in, scalars out: ``old`` = (V0, M, σ^c_r, σ^c_t) of the last
     step.  With ``implicit_now`` the Bagnold tangent leaves the step formula
-    (the implicit update is stable without it).  Returns ((σ_r, σ_t),
+    (the implicit update is stable without it); with ``stiffness_implicit``
+    q is left to :func:`implicit_stiffness` (0 here).  Returns ((σ_r, σ_t),
     (σ^D_r, σ^D_t, μ), (σ^c_r, σ^c_t, plastic work), (consolidated, active,
     c², a_visc, q)).
     """
@@ -1318,7 +1324,7 @@ def _update_granular(materials, m, vol, kin, old, dt, implicit_now):
         sig_r += sc_r
         sig_t += sc_t
     c2 = modulus / rho_mix if modulus != 0.0 else 0.0
-    q, visc_a = _sand_viscosity_and_speed(materials, m, rho_mix, c2, dv)
+    q, visc_a = (0.0, 0.0) if stiffness_implicit else _sand_viscosity_and_speed(materials, m, rho_mix, c2, dv)
     visc_bagnold = 0.0 if implicit_now else tangent / (rho_mix * thickness)
     return (sig_r, sig_t), dynamic, (sc_r, sc_t, plastic_work), (consolidated, active, c2, visc_a + visc_bagnold, q,
                                                                  visc_bagnold)
@@ -1399,7 +1405,7 @@ def update_elements(materials, nodes, elements, work, ledger, settings, dt, impl
             _book_granular_work(ledger, kin, dt, implicit, (sig_dynamic_r[k], sig_dynamic_t[k]), q_now[k])
             stress, dynamic, consolidation, step_terms = _update_granular(
                 materials, m, vol, kin, (vol0[k], mass[k], sig_consolidation_r[k], sig_consolidation_t[k]), dt,
-                implicit_now)
+                implicit_now, stiffness_implicit and materials[m, M_CONSOLIDATION] == 0.0)
             sig_r[k], sig_t[k] = stress
             sig_dynamic_r[k], sig_dynamic_t[k], mu[k] = dynamic
             consolidated, active, c2, visc_a, q, visc_bagnold = step_terms
@@ -1416,7 +1422,6 @@ def update_elements(materials, nodes, elements, work, ledger, settings, dt, impl
                 # q and the elastic stress act in :func:`implicit_stiffness`, stable at any step
                 c2 = 0.0
                 visc_a = visc_bagnold
-                q = 0.0
         q_now[k] = q
         vol_now[k] = vol
         step_length[k] = thickness

@@ -64,11 +64,6 @@ GAS_QOIS = ("L1_density",)
 QOI_UNITS = dict(I_ratio="1", p_plateau="Pa", p_peak="Pa", t_pulse="s", p_impact="Pa", t_arrival="s", I_s="Pa s",
                  p_d_peak="Pa", p_s_peak="Pa", p_so_peak="Pa", i_so="Pa s", t_so_arrival="s", L1_density="1")
 
-IMPLICIT_STIFFNESS_MERGE_DT = 1e-7
-"""The wet shell's merge floor [s] at the paper mesh with the implicit stiffness: the step no longer follows the
-elastic limit, so the floor that keeps elements from thinning without bound is set against the Bagnold limit
-(0.76 % from the converged ladder at the default mesh, ``tests/test_implicit_stiffness.py``)."""
-
 GAS_N_ELEMENTS = 200
 """Elements of the Sod and Noh problems at ladder scale 1."""
 GAS_T_END = dict(sod=0.2, noh=0.6)
@@ -181,7 +176,7 @@ def study_families(quick=False):
     estimate), the finest being the paper's mesh, and two or three option
     sets per family.
     """
-    from ...scenes.charge import CHARGE_GAS_VISCOSITY, DEFAULT_MESH, PAPER_N_ELEMENTS_GAS
+    from ...scenes.charge import CHARGE_GAS_VISCOSITY, DEFAULT_MESH, IMPLICIT_WET_MERGE_DT, PAPER_N_ELEMENTS_GAS
     from ...scenes.slug import PAPER_N_ELEMENTS
 
     gas_visc = CHARGE_GAS_VISCOSITY
@@ -226,8 +221,8 @@ def study_families(quick=False):
         )
         wet_opts = sand_opts + (
             OptionSet("implicit_stiffness", f"elastic stress and q of the sand implicit, merge_dt "
-                      f"{IMPLICIT_STIFFNESS_MERGE_DT:g} s / scale", implicit_stiffness=True,
-                      merge_dt=IMPLICIT_STIFFNESS_MERGE_DT),)
+                      f"{IMPLICIT_WET_MERGE_DT:g} s / scale", implicit_stiffness=True,
+                      merge_dt=IMPLICIT_WET_MERGE_DT),)
         gas_opts = (OptionSet("default", default_desc),) + common(None) + (
             OptionSet("viscosity_low", f"artificial viscosity ({low_visc[0]:g}, {low_visc[1]:g})", viscosity=low_visc),)
     n_slug = PAPER_N_ELEMENTS

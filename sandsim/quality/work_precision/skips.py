@@ -19,7 +19,7 @@ import xarray as xr
 
 from ... import SolverSettings
 from .cases import BaseSizes, case_kwargs, log_line, median_call, scaled_count
-from .families import IMPLICIT_STIFFNESS_MERGE_DT, STANDOFFS, family_quantities, qoi_values, quantity_label
+from .families import STANDOFFS, family_quantities, qoi_values, quantity_label
 from .references import fitted_exponent, relative_change
 
 CHARGE_FIXED_END = 5.0e-3
@@ -106,6 +106,7 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
     mode: charges at scale 1/4, slugs at 60.
     """
     from ... import SAND_SECTION4, run_charge, run_slug
+    from ...scenes.charge import IMPLICIT_WET_MERGE_DT
     from ...scenes.charge import PAPER_MERGE_DT as DEFAULT_MERGE_DT
     from ...scenes.slug import DEFAULT_MASS_PER_AREA
 
@@ -282,11 +283,11 @@ def run_skip_study(families, repeats=3, quick=False, log=None, sizes=None, ladde
         fam = fams["wet"]
         t_without, ds_without = base_charge("wet")
         settings = case_kwargs(fam, default_opt(fam), scale, sizes)["settings"].replace(
-            implicit_stiffness=True, merge_dt=IMPLICIT_STIFFNESS_MERGE_DT / scale)
+            implicit_stiffness=True, merge_dt=IMPLICIT_WET_MERGE_DT / scale)
         t_with, ds_with = median_call(charge_call(fam, settings=settings), repeats)
         entries.append(SkipResult(
             "implicit_stiffness_wet", "wet", f"the sand's elastic stress and q implicit, merge_dt "
-            f"{IMPLICIT_STIFFNESS_MERGE_DT / scale:g} s vs explicit at the level's default floor", "measured",
+            f"{IMPLICIT_WET_MERGE_DT / scale:g} s vs explicit at the level's default floor", "measured",
             t_with, t_without, ds_with.attrs["n_steps"], ds_without.attrs["n_steps"],
             changes=_changes(qoi_values(fam, ds_without), qoi_values(fam, ds_with))))
 

@@ -17,7 +17,7 @@ from sandsim.materials import granular as G
 from sandsim.scenes import slug as slug_scene
 from sandsim.solver import planar_slug as P
 from sandsim.solver.mesh import ArtificialViscosity
-from sandsim.structures.targets import FreePlate
+from sandsim.structures.targets import FreePlate, Sandwich, Support, SupportedPlate
 
 GENERAL = slug_scene.DEFAULT_SETTINGS.replace(planar_fast_path=False)
 
@@ -70,16 +70,40 @@ def test_fast_path_at_an_extreme_speed_redoes_unconverged_roots():
     assert float(fast.p_peak) == pytest.approx(float(general.p_peak), rel=1e-6)
 
 
-def test_fast_path_applies_only_to_the_planar_slug_on_a_rigid_wall():
-    """A movable target, artificial viscosity or switching it off send the run to the general loop."""
+def test_fast_path_applies_to_the_planar_slug_on_any_target():
+    """A rigid wall or a movable target runs the fast path; artificial viscosity or switching it off send the
+    run to the general loop."""
     assert P.applies(slug_scene.build_slug(0.1, 0.9, 500.0, n_elements=40))
-    assert not P.applies(slug_scene.build_slug(0.1, 0.9, 500.0, n_elements=40, target=FreePlate(10.0)))
+    assert P.applies(slug_scene.build_slug(0.1, 0.9, 500.0, n_elements=40, target=FreePlate(10.0)))
     viscous = slug_scene.build_slug(0.1, 0.9, 500.0, n_elements=40,
                                     viscosity=ArtificialViscosity(linear=0.2, quadratic=2.0))
     assert not P.applies(viscous)
     assert not P.applies(slug_scene.build_slug(0.1, 0.9, 500.0, n_elements=40, settings=GENERAL))
     ds = run_slug(0.1, 0.9, 500.0, n_elements=40, record_profiles=False, target=FreePlate(10.0))
-    assert ds.attrs["time_loop"] == "general"
+    assert ds.attrs["time_loop"] == "planar_slug"
+
+
+@pytest.mark.parametrize("target, case", [
+    (FreePlate(0.8), (0.1, 0.9, 500.0)),
+    (SupportedPlate(8.0, 1e8, 1e4), (0.6, 0.9, 500.0)),
+    (Sandwich(8.0, 0.05, 1e6, 0.8, 8.0), (0.6, 0.9, 500.0)),
+    (Sandwich(8.0, 0.05, 1e7, 0.8, 8.0, support=Support(1e8, 0.0)), (0.1, 0.9, 500.0)),
+])
+def test_fast_path_on_a_movable_target_gives_the_general_loops_numbers(target, case):
+    """Plates and sandwiches, free or supported: I_struct, the core's crush and the face traces at one instant
+    (0.1 ms, stop="time", so that the stop test's every-64-steps check cannot end the runs apart) equal the
+    general loop's to 1e-6 (measured 1e-8 at most: the loops share the target's contact and step, and differ
+    by the rounding of the sand's formulas).  A rattling e = 0.01 front amplifies that rounding, as on the
+    rigid wall: there the loops differ by 0.1-1 %, as much as one element more or less changes the result."""
+    runs = [run_slug(*case, n_elements=60, record_profiles=False, target=target, settings=settings, stop="time",
+                     t_end=1e-4) for settings in (slug_scene.DEFAULT_SETTINGS, GENERAL)]
+    fast, general = runs
+    assert fast.attrs["time_loop"] == "planar_slug" and general.attrs["time_loop"] == "general"
+    assert float(fast.I_struct_ratio) == pytest.approx(float(general.I_struct_ratio), rel=1e-6)
+    for name in ("v_front", "u_front") + (("core_crush", "v_back") if isinstance(target, Sandwich) else ()):
+        a, b = fast[name].values, general[name].values
+        assert np.max(np.abs(a - b)) <= 1e-6 * np.max(np.abs(b)), name
+    assert abs(float(fast.energy_balance_error) - float(general.energy_balance_error)) < 1e-6
 
 
 def test_refined_cube_root_is_exact_within_the_volume_limit():

@@ -11,7 +11,8 @@ so that the signature is exactly the one the scenes use.
 from __future__ import annotations
 
 LOOPS = ("planar_slug", "general")
-"""The time loops: the rigid-wall slug's fused loop, and the general loop (charges, plates, q)."""
+"""The time loops: the planar slug's fused loop (a rigid wall or a movable target), and the general loop
+(charges, the slug with artificial viscosity)."""
 
 
 def compile_solver(loop):

@@ -1,9 +1,9 @@
-r"""The planar slug's fast path: the time loop of :func:`kernel.advance`, fused, for one granular body and a rigid wall.
+r"""The planar slug's fast path: the time loop of :func:`kernel.advance`, fused, for one granular body on a target.
 
 The section 4 slug is the simplest scene the kernel runs: one body of sand
 (elastic consolidation, Eq. 3.23, no artificial viscosity), planar, the
-Bagnold stress implicit, a rigid wall at the last node, no gauges, no
-merging.  The general loop makes a dozen passes over the mesh per step, one
+Bagnold stress implicit, a rigid wall or a movable target (a free or
+supported plate, a sandwich) at the last node, no gauges, no merging.  The general loop makes a dozen passes over the mesh per step, one
 per stage, through the general element functions; here a step is:
 
 * **forward** over the nodes: the elastic forces, the explicit predictor v*,
@@ -66,7 +66,7 @@ def applies(problem):
             or row[K.M_Q_QUADRATIC] != 0.0):
         return False
     n_el = mesh.n_elements
-    if problem.wall_node != n_el or problem.recorder.wall_init.get(K.W_TARGET, -1.0) > 0.0:
+    if problem.wall_node != n_el:
         return False
     if problem.recorder.gauge_r.size or np.any(mesh.nodes.fixed[: n_el + 1]):
         return False
@@ -238,7 +238,7 @@ def advance_planar_slug(materials, nodes, elements, bodies, gauges, records, wor
     t_bin = settings[K.S_T_BIN]
     t_resolve = settings[K.S_T_RESOLVE]
     dt_max = settings[K.S_DT_MAX]
-    wall_x = settings[K.S_WALL_X]
+    target = records.wall[K.W_TARGET] > 0.0
     n_bins = records.front_bins.shape[1]
     constants = (alpha, beta, kappa, inv_kappa, prefactor, g_crit, root_cube_crit, volume_limit,
                  settings[K.S_STIFF_VOLUME_FRACTION] * volume_limit, K.transient_step_floor(settings[K.S_DT_MIN], cfl))
@@ -325,7 +325,9 @@ def advance_planar_slug(materials, nodes, elements, bodies, gauges, records, wor
                 c_left = c_right
             v_star_left = vi
         # --- the wall node's row, free or held (kernel.implicit_bagnold's hold and release): the rows before
-        # it are the same either way, so one forward sweep serves both
+        # it are the same either way, so one forward sweep serves both; a movable target holds the node
+        # where its front face will be at the end of the step
+        wall_x = K._target_face_x(records, settings, dt)
         m_dt = mass[wn] * inv_dt
         v_free = (m_dt * v_star[wn] + c_left * d_prev) / (m_dt + c_left - c_left * r_prev)
         held = x[wn] >= wall_x and v_star[wn] > 0.0
@@ -341,7 +343,10 @@ def advance_planar_slug(materials, nodes, elements, bodies, gauges, records, wor
             else:
                 v_solved = v_held
                 v[wn] = v_held - reaction * dt_avg / mass[wn]
-        K._apply_wall_contact(nodes, records, work, ledger, settings, t, dt)
+        if target:
+            K._apply_target_contact(nodes, records, work, ledger, settings, t, dt)
+        else:
+            K._apply_wall_contact(nodes, records, work, ledger, settings, t, dt)
         # --- backward: the back substitution, the Bagnold work (kernel.book_implicit_bagnold_work), the moves
         bagnold_work = 0.0
         v_next = v_solved  # the back substitution runs on the solve's value of the wall node

@@ -19,7 +19,7 @@ rule structures:
 
 rule structures_fsi:
     input:
-        solver=compiled("general", "planar_slug"),
+        solver=compiled("planar_slug"),
     output:
         nc=f"{OUT}/structures/fsi.nc",
     log:

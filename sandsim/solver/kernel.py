@@ -1794,17 +1794,31 @@ def record_fronts(materials, nodes, elements, bodies, records, settings, t_old, 
 
 
 @inlined
-def record_step(materials, nodes, elements, bodies, gauges, records, settings, t_old, dt, n_el):
-    """All records of the step from ``t_old`` to ``t_old + dt``: the wall's second-node time, gauges, fronts
-    and snapshots."""
-    t = t_old + dt
+def _record_second_node(nodes, records, settings, t):
+    """The time the wall's second node arrives (slows to half the slug's rear speed) after the first arrest."""
     wall_node = int(settings[S_WALL_NODE])
     wall = records.wall
     if wall_node >= 0 and wall[W_SECOND_NODE_T] < 0.0 and wall[W_FIRST_ARREST_T] >= 0.0:
         v = nodes.v
         if v[wall_node - 1] <= 0.5 * v[0] or v[wall_node - 1] <= 0.0:
             wall[W_SECOND_NODE_T] = t
+
+
+@inlined
+def record_step(materials, nodes, elements, bodies, gauges, records, settings, t_old, dt, n_el):
+    """All records of the step from ``t_old`` to ``t_old + dt``: the wall's second-node time, gauges, fronts
+    and snapshots."""
+    t = t_old + dt
+    _record_second_node(nodes, records, settings, t)
     record_gauges(materials, nodes, elements, bodies, gauges, settings, t_old, dt, n_el)
+    record_fronts(materials, nodes, elements, bodies, records, settings, t_old, t, n_el)
+
+
+@inlined
+def record_step_without_gauges(materials, nodes, elements, bodies, records, settings, t_old, dt, n_el):
+    """:func:`record_step` for a scene without gauges (the planar slug's loop, which compiles no gauge code)."""
+    t = t_old + dt
+    _record_second_node(nodes, records, settings, t)
     record_fronts(materials, nodes, elements, bodies, records, settings, t_old, t, n_el)
 
 
@@ -1911,7 +1925,7 @@ def stop_test(materials, nodes, elements, gauges, records, settings, steps, any_
     stop_mode = int(settings[S_STOP_MODE])
     done = False
     if stop_mode == STOP_SLUG:
-        done = _slug_done(materials, nodes, elements, records, settings, steps, any_active, n_el, n_nodes)
+        return slug_stop_test(materials, nodes, elements, records, settings, steps, any_active, n_el, n_nodes)
     elif stop_mode == STOP_TRAILING_EDGE:
         done = _every_gauge(gauges, G_T_DEPARTURE, -1.0)
     elif stop_mode == STOP_POSITIVE_PHASE:
@@ -1919,6 +1933,16 @@ def stop_test(materials, nodes, elements, gauges, records, settings, steps, any_
     elif stop_mode == STOP_NEGATIVE_PHASE:
         done = _every_gauge(gauges, G_T_NEGATIVE_END, -1.0)
     return STATUS_DONE if done else STATUS_RUNNING
+
+
+@inlined
+def slug_stop_test(materials, nodes, elements, records, settings, steps, any_active, n_el, n_nodes):
+    """:func:`stop_test` for a scene that stops as the slug does (``STOP_SLUG``) or at t_end (``STOP_TIME``):
+    the planar slug's loop, which compiles no gauge code."""
+    if int(settings[S_STOP_MODE]) == STOP_SLUG and _slug_done(materials, nodes, elements, records, settings, steps,
+                                                              any_active, n_el, n_nodes):
+        return STATUS_DONE
+    return STATUS_RUNNING
 
 
 @inlined

@@ -383,8 +383,8 @@ def advance_planar_slug(materials, nodes, elements, bodies, gauges, records, wor
         t += dt
         steps += 1.0
         dt_prev = dt
-        K.record_step(materials, nodes, elements, bodies, gauges, records, settings, t_old, dt, n_el)
-        status = K.stop_test(materials, nodes, elements, gauges, records, settings, steps, any_active, n_el, n_el + 1)
+        K.record_step_without_gauges(materials, nodes, elements, bodies, records, settings, t_old, dt, n_el)
+        status = K.slug_stop_test(materials, nodes, elements, records, settings, steps, any_active, n_el, n_el + 1)
         if status == K.STATUS_RUNNING:
             status = K.nan_guard(nodes, steps, n_el + 1)
     clock[K.C_TIME] = t

@@ -68,6 +68,8 @@ def save_figure(fig, png, pdf=None, dpi=150):
     fig.savefig(png, dpi=dpi)
     written.append(png)
     if pdf is not None:
+        # the PNG's draw placed the axes: keep them, so that the PDF does not run the layout again
+        fig.set_layout_engine("none")
         fig.savefig(pdf)
         written.append(pdf)
     return written

@@ -139,7 +139,6 @@ def save_robustness_figure(fig, stem, dpi=150):
 
     stem = Path(stem)
     stem.parent.mkdir(parents=True, exist_ok=True)
-    png, pdf = stem.with_suffix(".png"), stem.with_suffix(".pdf")
-    fig.savefig(png, dpi=dpi)
-    fig.savefig(pdf)
-    return [png, pdf]
+    from .paper import save_figure
+
+    return save_figure(fig, stem.with_suffix(".png"), stem.with_suffix(".pdf"), dpi=dpi)

@@ -7,13 +7,12 @@ A Snakemake ``script:``: input.fsi, input.plates, output.<name>_png / <name>_pdf
 def main(smk, log):
     import xarray as xr
 
-    from sandsim.plots import structures
+    from sandsim.plots import save_figure, structures
 
     with xr.open_dataset(smk.input.fsi) as fsi, xr.open_dataset(smk.input.plates) as exp:
         for name, fig in (("structures_fsi", structures.fsi_figure(fsi)),
                           ("structures_plates", structures.plate_deflection_figure(exp))):
-            fig.savefig(smk.output[f"{name}_png"], dpi=int(smk.params.dpi))
-            fig.savefig(smk.output[f"{name}_pdf"])
+            save_figure(fig, smk.output[f"{name}_png"], smk.output[f"{name}_pdf"], dpi=int(smk.params.dpi))
             print(f"wrote {name}", file=log, flush=True)
 
 

@@ -21,7 +21,7 @@ from pathlib import Path
 
 
 def run(out, figures_png, figures_pdf, quick, workers, timeout, log):
-    from sandsim import io
+    from sandsim import io, plots
     from sandsim.plots import robustness as plots_robustness
     from sandsim.quality import robustness
 
@@ -42,8 +42,7 @@ def run(out, figures_png, figures_pdf, quick, workers, timeout, log):
     ds.attrs["total_wall_time_s"] = elapsed
     io.write_netcdf(ds, out)
     fig = plots_robustness.robustness_matrix(ds)
-    fig.savefig(figures_png, dpi=150)
-    fig.savefig(figures_pdf)
+    plots.save_figure(fig, figures_png, figures_pdf, dpi=150)
     summ = robustness.summary(ds)
     print(f"done in {elapsed:.1f} s: {summ['n_pass']} pass, {summ['n_clear_error']} clear-error, "
           f"{summ['n_fail']} fail of {summ['n_cells']} (pass fraction {summ['pass_fraction']:.3f}); "

@@ -33,6 +33,7 @@ def draw(ds, figures, say, baseline=None, baseline_label="baseline"):
     """Write every figure (PNG + PDF) and work_precision_table.txt into the folder ``figures``; returns the report."""
     import xarray as xr
 
+    from sandsim import plots
     from sandsim.plots import work_precision as plots_wp
     from sandsim.quality import work_precision
 
@@ -44,10 +45,7 @@ def draw(ds, figures, say, baseline=None, baseline_label="baseline"):
         with xr.open_dataset(baseline) as old:
             drawn["work_precision_before_after"] = plots_wp.before_after(old.load(), ds, baseline_label)
     for stem, fig in drawn.items():
-        for ext in ("png", "pdf"):
-            path = figures / f"{stem}.{ext}"
-            fig.savefig(path, dpi=150) if ext == "png" else fig.savefig(path)
-            written.append(path)
+        written += plots.save_figure(fig, figures / f"{stem}.png", figures / f"{stem}.pdf", dpi=150)
     report = work_precision.full_report(ds)
     table = figures / "work_precision_table.txt"
     table.write_text(report)

@@ -216,7 +216,8 @@ class Problem:
     recorder : :class:`Recorder` (output buffers, allocated by :func:`run`)
     stop_mode : a kernel ``STOP_*`` code (``STOP_TIME``: run to ``t_end``)
     t_end : end time [s]; reaching it before the stop criterion is an error except for ``STOP_TIME``
-    dt_first : the first step [s]; dt_max : the largest step [s] (default: the output interval)
+    dt_first : the first step [s]; dt_max : a cap on the elements' stable steps [s], so that a step is
+        at most CFL × dt_max (default: the output interval)
     wall_node, wall_x : the node that meets a rigid wall at x = wall_x (-1: none)
     t_resolve : until then the step keeps the explicit viscous limit even when the
         Bagnold stress is implicit, so that an impact transient is resolved in time
@@ -433,9 +434,8 @@ def check_budget(problem, inputs="the run"):
     t_end = problem.expected_end()
     if not t_end:
         return 0.0, 0.0
-    dt = settings.cfl * initial_stable_step(mesh)
     dt_max = problem.dt_max if problem.dt_max is not None else recorder.t_bin
-    dt = min(dt, dt_max)
+    dt = settings.cfl * min(initial_stable_step(mesh), dt_max)  # as the kernel's step_size
     steps = t_end / dt
     seconds = steps * n_el * NS_PER_ELEMENT_STEP * 1e-9
     how = (f"an estimated {steps:.3g} steps (to t={t_end:.3g} s at CFL {settings.cfl:g} × the initial stable "

@@ -18,8 +18,10 @@ rule simulate_charge:
         run=CHARGE_RUN,
         # everything the run is computed from, recorded in it (see stale() in common.smk)
         inputs=charge_inputs,
-    # the charges are the longest jobs (the bare one most): started first, they end with the rest
-    priority: 1
+    # job order on a few cores (priority: higher first): the long runs (charges, plate experiments) as soon as
+    # the general loop is compiled, then the slug chunks, the FSI study last; collecting, plots and the report
+    # as soon as they can, so that the last figures are drawn while the last runs end
+    priority: 3
     threads: 1
     resources:
         mem_mb=2000,
@@ -43,6 +45,7 @@ rule collect_charge:
         inputs=CHARGE_STUDY_INPUTS,
         run_records=charge_run_records,
     localrule: True
+    priority: 4
     threads: 1
     script:
         "../scripts/collect_charge.py"

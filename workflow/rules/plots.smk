@@ -13,6 +13,7 @@ rule plot_slug:
         plots=PLOTS,
         plots_hash=PLOTS_HASH,
     localrule: True
+    priority: 4
     threads: 1
     script:
         "../scripts/plot_figures.py"
@@ -32,6 +33,7 @@ if SHELLS:
             plots=PLOTS,
             plots_hash=PLOTS_HASH,
         localrule: True
+        priority: 4
         threads: 1
         script:
             "../scripts/plot_figures.py"
@@ -48,6 +50,7 @@ rule report:
     params:
         snakefile=workflow.main_snakefile,
     localrule: True
+    priority: 5
     threads: 1
     script:
         "../scripts/make_report.py"

@@ -17,6 +17,7 @@ rule simulate_slug:
     params:
         # everything the chunk is computed from, recorded in it (see stale() in common.smk)
         inputs=chunk_inputs,
+    priority: 2
     threads: 1
     resources:
         mem_mb=1000,
@@ -39,6 +40,7 @@ rule collect_slug:
         inputs=SLUG_STUDY_INPUTS,
         chunk_records=slug_chunk_records,
     localrule: True
+    priority: 4
     threads: 1
     script:
         "../scripts/collect_slug.py"

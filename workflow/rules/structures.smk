@@ -29,6 +29,7 @@ rule structures_fsi:
         sandsim_version=SANDSIM_VERSION,
         physics_hash=PHYSICS_HASH,
         structures_hash=STRUCTURES_HASH,
+    priority: 1
     threads: 1
     resources:
         runtime=10,
@@ -48,6 +49,7 @@ rule structures_plates:
         sandsim_version=SANDSIM_VERSION,
         physics_hash=PHYSICS_HASH,
         structures_hash=STRUCTURES_HASH,
+    priority: 3
     threads: 1
     resources:
         runtime=10,
@@ -67,6 +69,7 @@ rule plot_structures:
         dpi=PLOTS["dpi"],
         structures_hash=STRUCTURES_HASH,
     localrule: True
+    priority: 4
     threads: 1
     script:
         "../scripts/plot_structures.py"

@@ -3,8 +3,9 @@ r"""The planar slug's fast path: the time loop of :func:`kernel.advance`, fused,
 The section 4 slug is the simplest scene the kernel runs: one body of sand
 (elastic consolidation, Eq. 3.23, no artificial viscosity), planar, the
 Bagnold stress implicit, a rigid wall or a movable target (a free or
-supported plate, a sandwich) at the last node, no gauges, no merging.  The general loop makes a dozen passes over the mesh per step, one
-per stage, through the general element functions; here a step is:
+supported plate, a sandwich) at the last node, no gauges, no merging.  The
+general loop makes a dozen passes over the mesh per step, one per stage,
+through the general element functions; here a step is:
 
 * **forward** over the nodes: the elastic forces, the explicit predictor v*,
   the onset viscosity of elements that start compressing, and the forward

@@ -1923,10 +1923,10 @@ def stop_test(materials, nodes, elements, gauges, records, settings, steps, any_
     ``STOP_TIME``: never (the run ends at t_end).
     """
     stop_mode = int(settings[S_STOP_MODE])
-    done = False
     if stop_mode == STOP_SLUG:
         return slug_stop_test(materials, nodes, elements, records, settings, steps, any_active, n_el, n_nodes)
-    elif stop_mode == STOP_TRAILING_EDGE:
+    done = False
+    if stop_mode == STOP_TRAILING_EDGE:
         done = _every_gauge(gauges, G_T_DEPARTURE, -1.0)
     elif stop_mode == STOP_POSITIVE_PHASE:
         done = _every_gauge(gauges, G_PHASE_DONE, 0.0)

@@ -198,3 +198,42 @@ def test_run_logged_passes_the_result_through(tmp_path, joblog):
     smk = SimpleNamespace(log=[str(tmp_path / "ok.log")])
     assert joblog.run_logged(lambda smk, out: print("done", file=out) or 7, smk) == 7
     assert (tmp_path / "ok.log").read_text() == "done\n"
+
+
+def _job_process(tmp_path, body):
+    """Run ``run_job`` on a ``main`` with ``body`` in a fresh interpreter; (finished process, log text)."""
+    import subprocess
+    import textwrap
+
+    script = tmp_path / "job.py"
+    lines = ["import sys", "from types import SimpleNamespace",
+             f"sys.path.insert(0, {str(REPO / 'workflow' / 'scripts')!r})", "from _joblog import run_job",
+             "def main(smk, out):", textwrap.indent(textwrap.dedent(body).strip(), "    "),
+             f"run_job(main, SimpleNamespace(log=[{str(tmp_path / 'job.log')!r}], rule='simulate_slug'))",
+             "print('not reached', flush=True)"]
+    script.write_text("\n".join(lines) + "\n")
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
+    return done, (tmp_path / "job.log").read_text()
+
+
+def test_run_job_ends_a_successful_job_at_once_with_its_log_and_outputs_complete(tmp_path):
+    out = tmp_path / "out.txt"
+    done, log = _job_process(tmp_path, f"""
+        print("half the log", file=out)
+        print("the other half", file=sys.stderr)
+        with open({str(out)!r}, "w") as f:
+            f.write("written")
+    """)
+    assert done.returncode == 0, done.stderr
+    assert "not reached" not in done.stdout
+    assert log == "half the log\nthe other half\n"
+    assert out.read_text() == "written"
+
+
+def test_run_job_lets_a_failing_job_fail_with_its_traceback(tmp_path):
+    done, log = _job_process(tmp_path, """
+        raise FloatingPointError("step collapsed at t=1e-5 s")
+    """)
+    assert done.returncode == 1
+    assert "not reached" not in done.stdout
+    assert log.splitlines()[-1] == "FloatingPointError: step collapsed at t=1e-5 s"

@@ -32,6 +32,6 @@ def main(smk, log):
 
 
 if __name__ == "__main__":
-    from _joblog import run_logged
+    from _joblog import run_job
 
-    run_logged(main, snakemake)  # noqa: F821 (injected by Snakemake)
+    run_job(main, snakemake)  # noqa: F821 (injected by Snakemake)

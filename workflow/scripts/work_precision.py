@@ -117,8 +117,8 @@ def snakemake_main(smk, log):
 
 if __name__ == "__main__":
     if "snakemake" in globals():
-        from _joblog import run_logged
+        from _joblog import run_job
 
-        run_logged(snakemake_main, snakemake)  # noqa: F821 (injected by Snakemake)
+        run_job(snakemake_main, snakemake)  # noqa: F821 (injected by Snakemake)
     else:
         sys.exit(main())

@@ -186,6 +186,25 @@ def test_find_chunks_ignores_temporary_and_foreign_files(tmp_path):
     assert study.find_chunks(tmp_path / "missing") == []
 
 
+def test_collect_slug_keeps_a_setting_that_differs_between_chunks_on_the_grid():
+    """n_elements of one e row differs (the default mesh is finer where the front is thinner): in slug.nc it
+    is a variable on (rho_init, e, v0), with its units and long name; where every run shares it, an attribute."""
+    v0 = (200.0, 500.0)
+    runs = {(ee, v): fake_slug(0.1, ee, v, n_el=12 if ee == 0.01 else 8) for ee in (0.01, 0.9) for v in v0}
+    one_e = [study.slug_runs_to_dataset([runs[(ee, v)] for v in v0]) for ee in (0.01, 0.9)]
+    mixed = [study.slug_runs_to_dataset(list(runs.values()))]
+    for chunks in (one_e, mixed, one_e[::-1]):
+        ds = study.collect_slug(chunks, [0.1], [0.01, 0.9], v0)
+        assert "n_elements" not in ds.attrs
+        assert ds["n_elements"].dims == ("rho_init", "e", "v0")
+        assert ds["n_elements"].attrs == dict(units="1", long_name="number of elements of the slug mesh")
+        assert ds["n_elements"].sel(e=0.01).values.tolist() == [[12.0, 12.0]]
+        assert ds["n_elements"].sel(e=0.9).values.tolist() == [[8.0, 8.0]]
+    same = study.collect_slug([study.slug_runs_to_dataset([fake_slug(0.1, ee, v) for v in v0]) for ee in (0.01, 0.9)],
+                              [0.1], [0.01, 0.9], v0)
+    assert same.attrs["n_elements"] == 8 and "n_elements" not in same.data_vars
+
+
 def test_nearest():
     assert study.nearest([0.1, 0.3, 0.6], 0.5) == 0.6
     with pytest.raises(ValueError):

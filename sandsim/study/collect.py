@@ -44,6 +44,17 @@ RUN_ATTRS = {
     "slug_length": ("m", "slug length L = m / (rho rho_init)"),
 }
 
+SETTING_ATTRS = {
+    "n_elements": ("1", "number of elements of the slug mesh"),
+}
+"""Run settings kept as one global attribute where every run shares them, and as a variable on the grid
+where they differ (the slug scene's default mesh is finer where the front is thinner, e.g. e = 0.01)."""
+
+
+def _run_attr_meaning(name):
+    """(units, long_name) of a run attribute kept as a variable."""
+    return RUN_ATTRS.get(name, SETTING_ATTRS.get(name, ("1", f"run attribute {name}")))
+
 
 def _da(data, dims, units, long_name, **extra):
     import xarray as xr
@@ -254,7 +265,7 @@ def slug_runs_to_dataset(runs, profile_points=()):
         arr = np.full(shape, np.nan)
         for k, v in zip(keys, values):
             arr[index[k]] = v
-        units, long_name = RUN_ATTRS.get(name, ("1", f"run attribute {name}"))
+        units, long_name = _run_attr_meaning(name)
         out[name] = _da(arr, ("rho_init", "e", "v0"), units, long_name)
 
     coords = {name: _da(np.asarray(axis), (name,), **_coord_attrs()[name])
@@ -353,7 +364,21 @@ def collect_slug(chunks, rho_init, e, v0, profile_points=()):
                          + (f" and {len(missing) - 10} more" if len(missing) > 10 else ""))
 
     ref = datasets[0]
-    per_point = [n for n in ref.data_vars if ref[n].dims == ("rho_init", "e", "v0") and n != "n_samples"]
+    # per-point numbers: a chunk's variables, and the run settings that a chunk holds as one attribute but
+    # that differ between chunks (e.g. n_elements of e = 0.01 rows) or are a variable in another chunk
+    common, varying = _split_attrs([dict(ds.attrs) for ds in datasets], ())
+    per_point, units = [], {}
+    for ds in datasets:
+        for n in ds.data_vars:
+            if ds[n].dims == ("rho_init", "e", "v0") and n != "n_samples" and n not in per_point:
+                per_point.append(n)
+                units[n] = _units(ds[n])
+    for n in varying:
+        if n not in per_point:
+            per_point.append(n)
+            units[n] = dict(zip(("units", "long_name"), _run_attr_meaning(n)))
+    for n in per_point:
+        common.pop(n, None)
     out = {n: np.full(shape, np.nan) for n in per_point}
     traces = {}
     for a, r in enumerate(axes[0]):
@@ -362,7 +387,10 @@ def collect_slug(chunks, rho_init, e, v0, profile_points=()):
                 ci, i, j, k = where[(r, ee, v)]
                 ds = datasets[ci]
                 for n in per_point:
-                    out[n][a, b, c] = ds[n].values[i, j, k]
+                    if n in ds.data_vars:
+                        out[n][a, b, c] = ds[n].values[i, j, k]
+                    elif isinstance(ds.attrs.get(n), numbers.Real):
+                        out[n][a, b, c] = ds.attrs[n]
                 valid = np.isfinite(ds["time"].values[i, j, k])
                 traces[(a, b, c)] = (ds["p_target"].values[i, j, k][valid], float(ds["t_bin"].values[i, j, k]))
     t_record = max(levels.size * t_bin for levels, t_bin in traces.values())
@@ -371,7 +399,7 @@ def collect_slug(chunks, rho_init, e, v0, profile_points=()):
     p = np.zeros(shape + (n_out + 1,))
     for index, (levels, t_bin) in traces.items():
         p[index] = on_time_axis(levels, t_bin, dt, n_out)
-    variables = {n: _da(out[n], ("rho_init", "e", "v0"), **_units(ref[n])) for n in per_point}
+    variables = {n: _da(out[n], ("rho_init", "e", "v0"), **units[n]) for n in per_point}
     variables["p_target"] = _da(p, ("rho_init", "e", "v0", "time"), **_units(ref["p_target"]),
                                 comment="on the common time axis (see time: the impulse I_t is kept); 0 after the "
                                         "run's end t_end, when the slug has left the target for good or come to rest "
@@ -425,7 +453,6 @@ def collect_slug(chunks, rho_init, e, v0, profile_points=()):
         )
         result = result.merge(prof_ds, compat="no_conflicts", join="outer", combine_attrs="override")
 
-    common, _ = _split_attrs([dict(ds.attrs) for ds in datasets], ())
     common.pop("config_hash", None)
     common.pop("config", None)
     result.attrs.update(common)

@@ -186,6 +186,70 @@ def test_find_chunks_ignores_temporary_and_foreign_files(tmp_path):
     assert study.find_chunks(tmp_path / "missing") == []
 
 
+V0_ROW = [100.0, 200.0, 300.0, 400.0, 500.0, 600.0, 700.0, 800.0, 900.0, 1000.0]
+E_ROW = [0.01, 0.5, 0.9]
+
+
+def grid_pairs(es, v0s):
+    return [(e, v) for e in es for v in v0s]
+
+
+def held_pairs(plan):
+    held = [(e, v) for es, v0s in plan for e in es for v in v0s]
+    assert len(held) == len(set(held)), f"a pair is in two chunks: {plan}"
+    return set(held)
+
+
+@pytest.mark.parametrize("size, expected", [
+    (30, [((0.01, 0.5, 0.9), tuple(V0_ROW))]),
+    (20, [((0.01, 0.5), tuple(V0_ROW)), ((0.9,), tuple(V0_ROW))]),
+    (10, [((e,), tuple(V0_ROW)) for e in E_ROW]),
+])
+def test_plan_product_chunks_takes_whole_rows_of_v0_for_as_many_e_as_fit(size, expected):
+    assert study.plan_product_chunks(grid_pairs(E_ROW, V0_ROW), chunk_size=size) == expected
+
+
+def test_plan_product_chunks_cuts_a_row_longer_than_a_chunk_as_plan_chunks_cuts_a_list():
+    plan = study.plan_product_chunks(grid_pairs(E_ROW, V0_ROW), chunk_size=4)
+    assert plan == [((e,), part) for e in E_ROW for part in study.plan_chunks(V0_ROW, chunk_size=4)]
+    assert held_pairs(plan) == set(grid_pairs(E_ROW, V0_ROW)) and max(len(v) for _, v in plan) <= 4
+
+
+def test_plan_product_chunks_adding_a_v0_or_an_e_adds_one_chunk_and_keeps_the_others():
+    first = study.plan_product_chunks(grid_pairs(E_ROW, V0_ROW), chunk_size=30)
+    more_v0 = study.plan_product_chunks(grid_pairs(E_ROW, V0_ROW + [550.0]), existing=first, chunk_size=30)
+    assert more_v0 == first + [((0.01, 0.5, 0.9), (550.0,))]
+    more_e = study.plan_product_chunks(grid_pairs(E_ROW + [0.3], V0_ROW), existing=first, chunk_size=30)
+    assert more_e == first + [((0.3,), tuple(V0_ROW))]
+
+
+def test_plan_product_chunks_reuses_one_e_chunks_and_fills_only_the_gaps():
+    # chunks of one e each (chunk_size 10), then the grid asked for with chunk_size 30: nothing recomputed
+    old = study.plan_product_chunks(grid_pairs(E_ROW, V0_ROW), chunk_size=10)
+    assert study.plan_product_chunks(grid_pairs(E_ROW, V0_ROW), existing=old, chunk_size=30) == old
+    # a chunk covering part of the grid: the rest is grouped by the v0 values each e still needs
+    part = [((0.01, 0.5), (100.0, 200.0))]
+    plan = study.plan_product_chunks(grid_pairs(E_ROW, V0_ROW), existing=part, chunk_size=30)
+    assert plan[0] == part[0] and held_pairs(plan) == set(grid_pairs(E_ROW, V0_ROW))
+    assert plan[1:] == [((0.01, 0.5), tuple(V0_ROW[2:])), ((0.9,), tuple(V0_ROW))]
+
+
+def test_plan_product_chunks_ignores_chunks_that_hold_nothing_requested_and_rejects_bad_sizes():
+    plan = study.plan_product_chunks(grid_pairs([0.9], [200.0]), existing=[((0.5,), (200.0,))], chunk_size=5)
+    assert plan == [((0.9,), (200.0,))]
+    with pytest.raises(ValueError, match="chunk_size"):
+        study.plan_product_chunks(grid_pairs([0.9], [200.0]), chunk_size=0)
+
+
+def test_find_product_chunks_reads_e_folders_and_ignores_foreign_ones(tmp_path):
+    for folder, name in (("e~0.01_0.5", "v0~100_200.nc"), ("e~0.9", "v0~300.nc"), ("e~0.9", "v0~300.nc.x.tmp"),
+                         ("e~bad", "v0~100.nc"), ("other", "v0~100.nc")):
+        (tmp_path / folder).mkdir(exist_ok=True)
+        (tmp_path / folder / name).write_text("x")
+    assert study.find_product_chunks(tmp_path) == [((0.01, 0.5), (100.0, 200.0)), ((0.9,), (300.0,))]
+    assert study.find_product_chunks(tmp_path / "missing") == []
+
+
 def test_collect_slug_keeps_a_setting_that_differs_between_chunks_on_the_grid():
     """n_elements of one e row differs (the default mesh is finer where the front is thinner): in slug.nc it
     is a variable on (rho_init, e, v0), with its units and long name; where every run shares it, an attribute."""

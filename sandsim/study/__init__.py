@@ -4,7 +4,8 @@ Nothing here runs a simulation or needs Snakemake; the workflow
 (``workflow/rules/*.smk``) and users with their own drivers call these:
 
 * :mod:`.grids`: grid values in file names, chunk labels, the chunk plan
-  (:func:`plan_chunks`, :func:`find_chunks`) and :func:`nearest`;
+  (:func:`plan_chunks`, :func:`find_chunks`, :func:`plan_product_chunks`,
+  :func:`find_product_chunks`) and :func:`nearest`;
 * :mod:`.collect`: runs stacked into the slug and charge datasets
   (:func:`slug_runs_to_dataset`, :func:`collect_slug`, :func:`collect_charge`),
   the collected files on one common time axis per scene (:func:`common_time_step`,
@@ -47,10 +48,12 @@ from .grids import (
     charge_cases,
     chunk_label,
     find_chunks,
+    find_product_chunks,
     format_value,
     nearest,
     parse_values,
     plan_chunks,
+    plan_product_chunks,
     swept_keys,
 )
 from .provenance import PROVENANCE_ATTRS, physics_source_hash, source_hash
@@ -62,7 +65,9 @@ __all__ = [
     "parse_values",
     "chunk_label",
     "plan_chunks",
+    "plan_product_chunks",
     "find_chunks",
+    "find_product_chunks",
     "charge_cases",
     "swept_keys",
     "CHARGE_SWEEP_KEYS",

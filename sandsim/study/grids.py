@@ -8,14 +8,19 @@ decimal that reads back to the same float (``100`` for 100.0, ``0.45`` for
 
 Stable chunks
 -------------
-Slug grid points are simulated in *chunks*: one job runs a list of ``v0``
-values for one ``(rho_init, e)`` pair and writes one netCDF file whose name
-lists those values (``v0~100_200_300.nc``), so every chunk file says what it
-holds.  :func:`plan_chunks` re-uses every chunk already on disk that holds a
-requested value, and groups only the values no chunk holds into new chunks.
-Adding one ``v0`` therefore creates one new one-point chunk per
-``(rho_init, e)`` pair and recomputes nothing else; a fresh grid is cut into
-sorted, balanced chunks of at most ``chunk_size`` values.
+Slug grid points are simulated in *chunks*: one job runs every pair of a
+list of ``e`` values and a list of ``v0`` values for one ``rho_init`` and
+writes one netCDF file whose folder and name list those values
+(``e~0.01_0.5/v0~100_200_300.nc``), so every chunk file says what it holds.
+:func:`plan_chunks` cuts one list of values; :func:`plan_product_chunks` cuts
+the (e, v0) pairs of one ``rho_init``.  Both re-use every chunk already on
+disk that holds a requested value (or pair), and group only what no chunk
+holds into new chunks.  Adding one ``v0`` therefore creates one new chunk per
+``rho_init`` (all its ``e`` values at that ``v0``, while they fit in a chunk)
+and recomputes nothing else; a fresh grid is cut into sorted, balanced chunks
+of at most ``chunk_size`` points: whole rows of ``v0`` values for several
+``e`` where ``chunk_size`` holds a row, else balanced parts of a row for
+one ``e``.
 """
 
 from __future__ import annotations
@@ -120,6 +125,67 @@ def plan_chunks(requested, existing=(), chunk_size=10, max_label_length=200):
     return chosen + _balanced_groups(remaining, int(chunk_size), max_label_length)
 
 
+def plan_product_chunks(pairs, existing=(), chunk_size=10, max_label_length=200):
+    """Chunks ``(row values, column values)`` whose products together hold every requested pair.
+
+    Parameters
+    ----------
+    pairs : iterable of (float, float)
+        The (row, column) pairs the study needs (``(e, v0)`` of one
+        ``rho_init``; a full grid is every pair of two lists).
+    existing : iterable of (iterable of float, iterable of float)
+        Chunks already computed (e.g. from :func:`find_product_chunks`).
+    chunk_size : int
+        The most pairs a *new* chunk holds.
+    max_label_length : int
+        The longest :func:`chunk_label` of either list of a new chunk.
+
+    Returns
+    -------
+    list of (tuple of float, tuple of float)
+        Existing chunks that hold a requested pair not held by a chunk with a
+        larger overlap (chosen greedily, then sorted), followed by new chunks
+        of the remaining pairs.  The remaining pairs are grouped by row; rows
+        that need the same columns share chunks of whole rows, as many rows
+        as ``chunk_size`` holds (balanced), and a row longer than
+        ``chunk_size`` is cut alone, as :func:`plan_chunks` cuts a list.
+        Existing chunks are never split or merged, so their files stay valid.
+    """
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, numbers.Integral) or chunk_size < 1:
+        raise ValueError(f"chunk_size={chunk_size!r} must be an integer >= 1")
+    pending = {(float(r), float(c)) for r, c in pairs}
+    rows = sorted({r for r, _ in pending})
+    columns = sorted({c for _, c in pending})
+
+    def held(chunk):
+        return {(r, c) for r in chunk[0] for c in chunk[1]}
+
+    candidates = sorted({(tuple(sorted(float(r) for r in a)), tuple(sorted(float(c) for c in b))) for a, b in existing},
+                        key=lambda ch: (-len(pending & held(ch)), chunk_label(ch[0]), chunk_label(ch[1])))
+    chosen = []
+    for chunk in candidates:
+        hit = pending & held(chunk)
+        if hit:
+            chosen.append(chunk)
+            pending -= hit
+    chosen.sort()
+
+    by_columns = {}
+    for r in rows:
+        needed = tuple(c for c in columns if (r, c) in pending)
+        if needed:
+            by_columns.setdefault(needed, []).append(r)
+    new = []
+    for needed, group in by_columns.items():
+        column_parts = _balanced_groups(list(needed), int(chunk_size), max_label_length)
+        if len(column_parts) == 1:
+            per_chunk = max(1, int(chunk_size) // len(needed))
+            new += [(part, needed) for part in _balanced_groups(group, per_chunk, max_label_length)]
+        else:
+            new += [((r,), part) for r in group for part in column_parts]
+    return chosen + sorted(new)
+
+
 def find_chunks(directory, prefix="v0~", suffix=".nc"):
     """Chunks already on disk in ``directory``: files named ``{prefix}{label}{suffix}``.
 
@@ -138,6 +204,27 @@ def find_chunks(directory, prefix="v0~", suffix=".nc"):
             found.append(tuple(parse_values(name[len(prefix):len(name) - len(suffix)])))
         except ValueError:
             continue
+    return found
+
+
+def find_product_chunks(directory, row_prefix="e~", prefix="v0~", suffix=".nc"):
+    """Chunks already on disk under ``directory``: ``{row_prefix}{rows}/{prefix}{columns}{suffix}`` files,
+    as ``(rows, columns)`` tuples (what :func:`plan_product_chunks` takes as ``existing``).
+
+    Folders and files whose names do not parse, and temporary files, are ignored.
+    """
+    directory = Path(directory)
+    if not directory.is_dir():
+        return []
+    found = []
+    for folder in sorted(directory.iterdir()):
+        if not (folder.is_dir() and folder.name.startswith(row_prefix)):
+            continue
+        try:
+            rows = tuple(parse_values(folder.name[len(row_prefix):]))
+        except ValueError:
+            continue
+        found += [(rows, columns) for columns in find_chunks(folder, prefix, suffix)]
     return found
 
 

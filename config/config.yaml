@@ -1,7 +1,7 @@
 # Default sandsim study: the grids of Deshpande, McMeeking, Wadley & Evans (2009),
 # sections 4 (slug impact) and 5 (charges).  Every key is described, with its default,
 # in workflow/schemas/config.schema.yaml.  Grid values are exact decimals: they become
-# file names (results/slug/chunks/rho_init~0.1/e~0.9/v0~100_200_....nc).
+# file names (results/slug/chunks/rho_init~0.1/e~0.01_0.5_0.9/v0~100_200_....nc).
 
 outdir: results
 
@@ -11,7 +11,7 @@ slug:
   v0: [100, 200, 300, 400, 500, 600, 700, 800, 900, 1000]
   mass_per_area: 8.0      # kg m-2
   n_elements: null         # null: the library default (480, more where the front is thinner); the paper used 120
-  chunk_size: 10          # grid points per simulation job
+  chunk_size: 30          # grid points per simulation job: here all (e, v0) pairs of one rho_init
   solver:
     cfl: 0.5               # the slug scene's default (sandsim.scenes.slug.DEFAULT_CFL)
     dt_growth: 1.02

@@ -227,12 +227,12 @@ def test_dry_run_of_a_10000_point_grid_is_fast_and_chunked(tmp_path):
 
 
 def test_default_config_dry_run(tmp_path):
-    """The shipped config: the two time loops compiled first, 12 chunks of 10 points, 3 charges, both
-    collections, figures, report, and the structures study, experiments and figures."""
+    """The shipped config: the two time loops compiled first, 4 chunks of 30 points (every e and v0 of one
+    rho_init), 3 charges, both collections, figures, report, and the structures study, experiments and figures."""
     proc = snakemake(tmp_path, yaml.safe_load((REPO / "config" / "config.yaml").read_text()), "-n", "--quiet", "rules")
     counts = job_counts(proc)
-    assert counts["compile_solver"] == 2 and counts["simulate_slug"] == 4 * 3 and counts["simulate_charge"] == 3
-    assert counts["total"] == 2 + 12 + 3 + 6 + 3
+    assert counts["compile_solver"] == 2 and counts["simulate_slug"] == 4 and counts["simulate_charge"] == 3
+    assert counts["total"] == 2 + 4 + 3 + 6 + 3
     assert counts["structures_fsi"] == counts["structures_plates"] == counts["plot_structures"] == 1
 
 
@@ -281,7 +281,7 @@ def test_small_study_runs_then_reruns_only_what_changed(tmp_path):
     for name in ("fig06a_loose_pressure", "fig06b_impulse_ratio", "fig07_loose_velocity", "impulse_map"):
         assert (out / "figures" / f"{name}.png").is_file() and (out / "figures" / f"{name}.pdf").is_file()
     log = (out / "logs" / "slug" / "rho_init~0.1" / "e~0.9" / "v0~200_400.log").read_text()
-    assert "point 1/2 v0=200" in log and "point 2/2 v0=400" in log
+    assert "point 1/2 e=0.9 v0=200" in log and "point 2/2 e=0.9 v0=400" in log
 
     with xr.open_dataset(out / "slug.nc") as ds:
         study.check_dataset(ds, dict(rho_init=1, e=1, v0=2, time=None, profile=None), finite=["I_ratio", "p_target"])
@@ -311,6 +311,51 @@ def test_small_study_runs_then_reruns_only_what_changed(tmp_path):
     proc = snakemake(tmp_path, small_config(v0=[200, 300, 400], solver={"cfl": 0.4}), "-n", "--quiet", "rules")
     counts = job_counts(proc)
     assert counts["simulate_slug"] == 2 and counts["collect_slug"] == 1
+
+
+@pytest.mark.slow
+def test_chunks_of_several_e_then_one_more_e(tmp_path):
+    """A chunk holds every (e, v0) pair of one rho_init that fits in chunk_size; adding an e computes only
+    its own chunk.  On the library's default mesh, e = 0.01 takes more elements than e = 0.5 and 0.9
+    (sandsim.scenes.slug.default_n_elements): the first chunk keeps n_elements as a variable, the second as
+    an attribute, and slug.nc keeps it on the grid.  (The figures' profile points, nearest to e = 0.01 and
+    0.9, stay where they are, so the first chunk stays current.)"""
+    import xarray as xr
+
+    from sandsim import SAND_SECTION4
+    from sandsim.scenes.slug import default_n_elements
+
+    config = small_config(e=[0.01, 0.9], v0=[200, 400], chunk_size=4, n_elements=None)
+    out = tmp_path / "results"
+    row = out / "slug" / "chunks" / "rho_init~0.1"
+    proc = snakemake(tmp_path, config, SLUG_NC, "-n", "--quiet", "rules")
+    assert job_counts(proc)["simulate_slug"] == 1
+    snakemake(tmp_path, config, SLUG_NC)
+    both = row / "e~0.01_0.9" / "v0~200_400.nc"
+    inputs, chunk = recorded(both)
+    assert inputs["e"] == [0.01, 0.9] and inputs["v0"] == [200.0, 400.0]
+    assert chunk["I_t"].shape == (1, 2, 2) and bool(np.isfinite(chunk["I_t"]).all())
+    assert chunk["n_elements"].dims == ("rho_init", "e", "v0")
+    log = (out / "logs" / "slug" / "rho_init~0.1" / "e~0.01_0.9" / "v0~200_400.log").read_text()
+    assert "point 1/4 e=0.01 v0=200" in log and "point 4/4 e=0.9 v0=400" in log
+
+    mtime = both.stat().st_mtime_ns
+    more = small_config(e=[0.01, 0.5, 0.9], v0=[200, 400], chunk_size=4, n_elements=None)
+    proc = snakemake(tmp_path, more, SLUG_NC, "-n", "--quiet", "rules")
+    assert job_counts(proc)["simulate_slug"] == 1
+    snakemake(tmp_path, more, SLUG_NC)
+    assert recorded(row / "e~0.5" / "v0~200_400.nc")[1].attrs["n_elements"] == 480
+    assert (row / "e~0.5" / "v0~200_400.nc").is_file() and both.stat().st_mtime_ns == mtime
+    with xr.open_dataset(out / "slug.nc") as ds:
+        assert list(ds["e"].values) == [0.01, 0.5, 0.9] and bool(np.isfinite(ds["I_ratio"]).all())
+        n = ds["n_elements"]
+        assert n.dims == ("rho_init", "e", "v0") and n.attrs["units"] == "1" and "n_elements" not in ds.attrs
+        for e in (0.01, 0.5, 0.9):
+            expected = default_n_elements(SAND_SECTION4.replace(rho_init=0.1, e=e))
+            assert n.sel(e=e).values.tolist() == [[expected, expected]]
+        assert n.sel(e=0.01).values[0, 0] > n.sel(e=0.9).values[0, 0]
+    proc = snakemake(tmp_path, more, SLUG_NC)
+    assert "Nothing to be done" in proc.stdout + proc.stderr
 
 
 # ---------------------------------------------------------------------------
@@ -461,7 +506,7 @@ def test_charge_sweep_and_loads_target(tmp_path):
             np.testing.assert_allclose(np.trapezoid(table[:, 1:], table[:, 0], axis=0), run["I_s"].values, rtol=1e-3)
     log = (out / "logs" / "charge" / "dry__rho_init~0.55.log").read_text()
     assert "[charge dry__rho_init~0.55]: 100 % (t=" in log  # a line per 10 % of the run, the last at 100 %
-    curve = out / "loads" / "slug" / "rho_init~0.1" / "e~0.9" / "v0~200_400" / "v0~400.csv"
+    curve = out / "loads" / "slug" / "rho_init~0.1" / "e~0.9" / "v0~200_400" / "e~0.9__v0~400.csv"
 
     table = np.loadtxt(curve, delimiter=",", skiprows=2)
     with xr.open_dataset(out / "slug" / "chunks" / "rho_init~0.1" / "e~0.9" / "v0~200_400.nc") as chunk:

@@ -109,11 +109,13 @@ CHARGE_STUDY_INPUTS = dict(scene="charge", shells=SHELLS, standoffs=STANDOFFS, *
                            sandsim_version=SANDSIM_VERSION, physics_hash=PHYSICS_HASH, study_hash=STUDY_HASH)
 
 
-def slug_chunk_inputs(rho_init, e, v0s):
-    """The inputs of the chunk of one (rho_init, e) pair holding ``v0s``: grid values, mesh, solver, physics."""
+def slug_chunk_inputs(rho_init, es, v0s):
+    """The inputs of the chunk of one rho_init holding every pair of ``es`` and ``v0s``: grid values, the
+    (e, v0) pairs whose profiles are kept, mesh, solver, physics."""
+    es = sorted(float(e) for e in es)
     v0s = sorted(float(v) for v in v0s)
-    profile_v0 = [v for v in v0s if (rho_init, e, v) in PROFILE_POINTS]
-    return dict(scene="slug", rho_init=rho_init, e=e, v0=v0s, profile_v0=profile_v0, **SLUG_RUN,
+    profiles = [[e, v] for e in es for v in v0s if (rho_init, e, v) in PROFILE_POINTS]
+    return dict(scene="slug", rho_init=rho_init, e=es, v0=v0s, profiles=profiles, **SLUG_RUN,
                 sandsim_version=SANDSIM_VERSION, physics_hash=PHYSICS_HASH)
 
 
@@ -177,44 +179,46 @@ CHARGE_FIGURES = plots.available_figures("charge", SHELLS)
 # --- slug chunks ------------------------------------------------------------------------
 
 
-def slug_cell_dir(rho_init, e):
-    """Folder of the chunk files of one (rho_init, e) pair."""
-    return f"{OUT}/slug/chunks/rho_init~{study.format_value(rho_init)}/e~{study.format_value(e)}"
+def slug_row_dir(rho_init):
+    """Folder of the chunk folders of one rho_init (one ``e~<e values>`` folder per list of e values)."""
+    return f"{OUT}/slug/chunks/rho_init~{study.format_value(rho_init)}"
 
 
-def chunk_file(rho_init, e, chunk):
-    return f"{slug_cell_dir(rho_init, e)}/v0~{study.chunk_label(chunk)}.nc"
+def chunk_file(rho_init, es, v0s):
+    return f"{slug_row_dir(rho_init)}/e~{study.chunk_label(es)}/v0~{study.chunk_label(v0s)}.nc"
 
 
-def chunk_coords(rho_init, e, chunk):
-    return dict(rho_init=[rho_init], e=[e], v0=sorted(chunk))
+def chunk_coords(rho_init, es, v0s):
+    return dict(rho_init=[rho_init], e=sorted(es), v0=sorted(v0s))
 
 
-def plan_cell(rho_init, e):
-    """Chunks of one (rho_init, e) pair: current chunks re-used first, then out-of-date ones (rerun), then new."""
+def plan_row(rho_init):
+    """Chunks (e values, v0 values) of one rho_init: current chunks re-used first, then out-of-date ones
+    (rerun), then new."""
     current, outdated = [], []
-    for chunk in study.find_chunks(slug_cell_dir(rho_init, e)):
-        path = chunk_file(rho_init, e, chunk)
-        reason = stale_reason(path, slug_chunk_inputs(rho_init, e, chunk), chunk_coords(rho_init, e, chunk))
-        (current if reason is None else outdated).append(chunk)
-    plan = study.plan_chunks(SLUG_GRID["v0"], current, SLUG["chunk_size"])
+    for es, v0s in study.find_product_chunks(slug_row_dir(rho_init)):
+        path = chunk_file(rho_init, es, v0s)
+        reason = stale_reason(path, slug_chunk_inputs(rho_init, es, v0s), chunk_coords(rho_init, es, v0s))
+        (current if reason is None else outdated).append((es, v0s))
+    grid = [(e, v) for e in SLUG_GRID["e"] for v in SLUG_GRID["v0"]]
+    plan = study.plan_product_chunks(grid, current, SLUG["chunk_size"])
     kept = [chunk for chunk in plan if chunk in set(current)]
-    rest = sorted(v for chunk in plan if chunk not in set(current) for v in chunk)
-    return kept + study.plan_chunks(rest, outdated, SLUG["chunk_size"])
+    held = {(e, v) for es, v0s in kept for e in es for v in v0s}
+    rest = [pair for pair in grid if pair not in held]
+    return kept + study.plan_product_chunks(rest, outdated, SLUG["chunk_size"])
 
 
 def slug_plan():
-    """[(rho_init, e, chunk)] that together hold the slug grid (see sandsim.study.grids)."""
-    return [(rho_init, e, chunk) for rho_init in SLUG_GRID["rho_init"] for e in SLUG_GRID["e"]
-            for chunk in plan_cell(rho_init, e)]
+    """[(rho_init, e values, v0 values)]: the chunks that together hold the slug grid (see sandsim.study.grids)."""
+    return [(rho_init, es, v0s) for rho_init in SLUG_GRID["rho_init"] for es, v0s in plan_row(rho_init)]
 
 
 def slug_chunk_files(wildcards):
     """Chunk files of the slug grid; out-of-date chunks and slug.nc are marked for rerun."""
     files = []
-    for rho_init, e, chunk in slug_plan():
-        path = chunk_file(rho_init, e, chunk)
-        stale(path, slug_chunk_inputs(rho_init, e, chunk), chunk_coords(rho_init, e, chunk))
+    for rho_init, es, v0s in slug_plan():
+        path = chunk_file(rho_init, es, v0s)
+        stale(path, slug_chunk_inputs(rho_init, es, v0s), chunk_coords(rho_init, es, v0s))
         files.append(path)
     stale(f"{OUT}/slug.nc", SLUG_STUDY_INPUTS, dict(SLUG_GRID))
     return files
@@ -222,13 +226,14 @@ def slug_chunk_files(wildcards):
 
 def slug_chunk_records(wildcards):
     """(file, inputs, coordinates) of every chunk, in the order of slug_chunk_files: collect_slug checks them."""
-    return [(chunk_file(rho_init, e, chunk), slug_chunk_inputs(rho_init, e, chunk), chunk_coords(rho_init, e, chunk))
-            for rho_init, e, chunk in slug_plan()]
+    return [(chunk_file(rho_init, es, v0s), slug_chunk_inputs(rho_init, es, v0s), chunk_coords(rho_init, es, v0s))
+            for rho_init, es, v0s in slug_plan()]
 
 
 def chunk_inputs(wildcards):
     """The inputs of the chunk named by the wildcards (recorded in its file)."""
-    return slug_chunk_inputs(float(wildcards.rho_init), float(wildcards.e), study.parse_values(wildcards.v0s))
+    return slug_chunk_inputs(float(wildcards.rho_init), study.parse_values(wildcards.es),
+                             study.parse_values(wildcards.v0s))
 
 
 # --- charges ----------------------------------------------------------------------------
@@ -268,8 +273,8 @@ def load_files(wildcards):
     slug_chunk_files(wildcards)
     if SHELLS:
         charge_run_files(wildcards)
-    slug = [f"{OUT}/loads/slug/rho_init~{study.format_value(r)}/e~{study.format_value(e)}/v0~{study.chunk_label(c)}"
-            for r, e, c in slug_plan()]
+    slug = [f"{OUT}/loads/slug/rho_init~{study.format_value(r)}/e~{study.chunk_label(es)}/v0~{study.chunk_label(v0s)}"
+            for r, es, v0s in slug_plan()]
     return slug + [f"{OUT}/loads/charge/{label}{LOADS_EXT}" for label in CHARGE_CASES]
 
 

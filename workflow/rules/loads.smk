@@ -4,11 +4,11 @@
 
 rule load_slug_chunk:
     input:
-        chunk=f"{OUT}/slug/chunks/rho_init~{{rho_init}}/e~{{e}}/v0~{{v0s}}.nc",
+        chunk=f"{OUT}/slug/chunks/rho_init~{{rho_init}}/e~{{es}}/v0~{{v0s}}.nc",
     output:
-        curves=directory(f"{OUT}/loads/slug/rho_init~{{rho_init}}/e~{{e}}/v0~{{v0s}}"),
+        curves=directory(f"{OUT}/loads/slug/rho_init~{{rho_init}}/e~{{es}}/v0~{{v0s}}"),
     log:
-        f"{OUT}/logs/loads/slug/rho_init~{{rho_init}}/e~{{e}}/v0~{{v0s}}.log",
+        f"{OUT}/logs/loads/slug/rho_init~{{rho_init}}/e~{{es}}/v0~{{v0s}}.log",
     params:
         ext=LOADS_EXT,
         units=LOADS_UNITS,

@@ -1,9 +1,10 @@
-# Section 4: the slug-impact grid, simulated in chunks of v0 values per (rho_init, e).
+# Section 4: the slug-impact grid, simulated in chunks: every (e, v0) pair of a list of e values and a list
+# of v0 values, for one rho_init.
 
 
 wildcard_constraints:
     rho_init=r"[0-9]+(\.[0-9]+)?",
-    e=r"[0-9]+(\.[0-9]+)?",
+    es=r"[0-9]+(\.[0-9]+)?(_[0-9]+(\.[0-9]+)?)*",
     v0s=r"[0-9]+(\.[0-9]+)?(_[0-9]+(\.[0-9]+)?)*",
 
 
@@ -11,9 +12,9 @@ rule simulate_slug:
     input:
         solver=compiled("planar_slug"),
     output:
-        chunk=f"{OUT}/slug/chunks/rho_init~{{rho_init}}/e~{{e}}/v0~{{v0s}}.nc",
+        chunk=f"{OUT}/slug/chunks/rho_init~{{rho_init}}/e~{{es}}/v0~{{v0s}}.nc",
     log:
-        f"{OUT}/logs/slug/rho_init~{{rho_init}}/e~{{e}}/v0~{{v0s}}.log",
+        f"{OUT}/logs/slug/rho_init~{{rho_init}}/e~{{es}}/v0~{{v0s}}.log",
     params:
         # everything the chunk is computed from, recorded in it (see stale() in common.smk)
         inputs=chunk_inputs,

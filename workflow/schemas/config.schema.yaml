@@ -64,12 +64,15 @@ properties:
         default: null
       chunk_size:
         description: >
-          Most grid points a new simulation job runs (all of one rho_init and e).
-          Existing chunk files are re-used whatever their size, so changing it recomputes nothing.
+          Most grid points a new simulation job runs, all of one rho_init: whole rows of v0 values for
+          as many e values as it holds, else balanced parts of the v0 values for one e. Each job costs
+          about 0.5 s of start-up (imports, loading the kernel), so fewer, larger chunks are faster on
+          few cores. Existing chunk files are re-used whatever their size, so changing it recomputes
+          nothing.
         type: integer
         minimum: 1
         maximum: 1000
-        default: 10
+        default: 30
       solver:
         description: Integrator settings of the slug runs (sandsim.SolverSettings); a change reruns every slug chunk.
         type: object

@@ -1,4 +1,5 @@
-"""Write the load curves of one charge run, or of every slug run in one chunk (sandsim.loads)."""
+"""Write the load curves of one charge run, or of every slug run in one chunk (sandsim.loads): one file
+per run, ``e~<e>__v0~<v0>`` in the chunk's folder."""
 
 from pathlib import Path
 
@@ -17,9 +18,10 @@ def main(smk, log):
             chunk = chunk.load()
         folder = Path(smk.output.curves)
         folder.mkdir(parents=True, exist_ok=True)
-        rho_init, e = float(smk.wildcards.rho_init), float(smk.wildcards.e)
-        jobs = [(loads.chunk_run(chunk, rho_init, e, v0), folder / f"v0~{study.format_value(v0)}{ext}")
-                for v0 in study.parse_values(smk.wildcards.v0s)]
+        rho_init = float(smk.wildcards.rho_init)
+        jobs = [(loads.chunk_run(chunk, rho_init, e, v0),
+                 folder / f"e~{study.format_value(e)}__v0~{study.format_value(v0)}{ext}")
+                for e in study.parse_values(smk.wildcards.es) for v0 in study.parse_values(smk.wildcards.v0s)]
     for ds, path in jobs:
         for curve in loads.write_load_curves(ds, path, units=units):
             error = curve["integral"] / curve["impulse"] - 1.0 if curve["impulse"] else float("nan")

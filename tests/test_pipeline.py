@@ -485,7 +485,7 @@ def test_charge_run_with_other_inputs_is_recomputed_without_metadata(tmp_path):
 def test_charge_sweep_and_loads_target(tmp_path):
     """A sweep of the shells' rho_init makes one run per value and a rho_init dim in charge.nc; the loads
     target writes every run's load curves (reference: the run's stored impulse; tolerance 0.1 %)."""
-    config = small_config()
+    config = small_config(e=[0.5, 0.9], chunk_size=4)  # one slug chunk of both e values
     config["charge"] = {"shells": ["bare", "dry"], "standoffs": [0.1, 0.3], "n_elements_gas": 10,
                         "n_elements_sand": 40, "rho_init": [0.55, 0.6]}
     config["plots"]["trace_standoffs"] = [0.1, 0.3]
@@ -506,9 +506,11 @@ def test_charge_sweep_and_loads_target(tmp_path):
             np.testing.assert_allclose(np.trapezoid(table[:, 1:], table[:, 0], axis=0), run["I_s"].values, rtol=1e-3)
     log = (out / "logs" / "charge" / "dry__rho_init~0.55.log").read_text()
     assert "[charge dry__rho_init~0.55]: 100 % (t=" in log  # a line per 10 % of the run, the last at 100 %
-    curve = out / "loads" / "slug" / "rho_init~0.1" / "e~0.9" / "v0~200_400" / "e~0.9__v0~400.csv"
-
-    table = np.loadtxt(curve, delimiter=",", skiprows=2)
-    with xr.open_dataset(out / "slug" / "chunks" / "rho_init~0.1" / "e~0.9" / "v0~200_400.nc") as chunk:
-        stored = float(chunk["I_t"].sel(rho_init=0.1, e=0.9, v0=400.0))
-    assert table[0, 0] == 0.0 and np.trapezoid(table[:, 1], table[:, 0]) == pytest.approx(stored, rel=1e-3)
+    folder = out / "loads" / "slug" / "rho_init~0.1" / "e~0.5_0.9" / "v0~200_400"
+    names = [f"e~{e}__v0~{v}.csv" for e in (0.5, 0.9) for v in (200, 400)]
+    assert sorted(p.name for p in folder.glob("*.csv")) == names
+    with xr.open_dataset(out / "slug" / "chunks" / "rho_init~0.1" / "e~0.5_0.9" / "v0~200_400.nc") as chunk:
+        for e in (0.5, 0.9):
+            table = np.loadtxt(folder / f"e~{e}__v0~400.csv", delimiter=",", skiprows=2)
+            stored = float(chunk["I_t"].sel(rho_init=0.1, e=e, v0=400.0))
+            assert table[0, 0] == 0.0 and np.trapezoid(table[:, 1], table[:, 0]) == pytest.approx(stored, rel=1e-3)

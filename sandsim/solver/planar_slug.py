@@ -317,10 +317,19 @@ def advance_planar_slug(materials, nodes, elements, bodies, gauges, records, wor
                 c_right = mu_k / h
                 coupling[k] = c_right
                 m_dt = mass[k] * inv_dt
-                pivot = m_dt + c_left + c_right - c_left * r_prev
-                inv = 1.0 / pivot
-                r_prev = c_right / pivot
-                d_prev = (m_dt * v_star_left + c_left * d_prev) * inv
+                if c_left == 0.0:
+                    # no coupling to the left (an element not compressing): the same numbers, but the pivot
+                    # does not wait on the last row's, so such rows overlap instead of chaining their divisions
+                    # (a branch, not a select: the divisions keep it one)
+                    pivot = m_dt + c_right
+                    inv = 1.0 / pivot
+                    r_prev = c_right / pivot
+                    d_prev = (m_dt * v_star_left) * inv
+                else:
+                    pivot = m_dt + c_left + c_right - c_left * r_prev
+                    inv = 1.0 / pivot
+                    r_prev = c_right / pivot
+                    d_prev = (m_dt * v_star_left + c_left * d_prev) * inv
                 tri_c[k] = -r_prev
                 tri_d[k] = d_prev
                 c_left = c_right

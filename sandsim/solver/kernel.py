@@ -1157,10 +1157,16 @@ def apply_contacts(nodes, elements, bodies, records, work, ledger, settings, t, 
         ia, ib = _interface_nodes(bdy, elements, bodies)
         _apply_pair_contact(ia, ib, nodes, dt, work.contact_v_old[2 * bdy], work.contact_v_old[2 * bdy + 1], ledger)
     if settings[S_WALL_NODE] >= 0.0:
-        if records.wall[W_TARGET] > 0.0:
-            _apply_target_contact(nodes, records, work, ledger, settings, t, dt)
-        else:
-            _apply_wall_contact(nodes, records, work, ledger, settings, t, dt)
+        apply_face_contact(nodes, records, work, ledger, settings, t, dt)
+
+
+@inlined
+def apply_face_contact(nodes, records, work, ledger, settings, t, dt):
+    """The wall node's contact: with the movable target where there is one, else with the rigid wall."""
+    if records.wall[W_TARGET] > 0.0:
+        _apply_target_contact(nodes, records, work, ledger, settings, t, dt)
+    else:
+        _apply_wall_contact(nodes, records, work, ledger, settings, t, dt)
 
 
 # =============================================================================
@@ -1325,9 +1331,9 @@ def _update_granular(materials, m, vol, kin, old, dt, implicit_now, stiffness_im
         sig_t += sc_t
     c2 = modulus / rho_mix if modulus != 0.0 else 0.0
     q, visc_a = (0.0, 0.0) if stiffness_implicit else _sand_viscosity_and_speed(materials, m, rho_mix, c2, dv)
-    visc_bagnold = 0.0 if implicit_now else tangent / (rho_mix * thickness)
-    return (sig_r, sig_t), dynamic, (sc_r, sc_t, plastic_work), (consolidated, active, c2, visc_a + visc_bagnold, q,
-                                                                 visc_bagnold)
+    if not implicit_now:
+        visc_a += tangent / (rho_mix * thickness)
+    return (sig_r, sig_t), dynamic, (sc_r, sc_t, plastic_work), (consolidated, active, c2, visc_a, q)
 
 
 @inlined
@@ -1403,12 +1409,13 @@ def update_elements(materials, nodes, elements, work, ledger, settings, dt, impl
             sig_t[k] = sig_r[k]
         else:
             _book_granular_work(ledger, kin, dt, implicit, (sig_dynamic_r[k], sig_dynamic_t[k]), q_now[k])
+            elastic_implicit = stiffness_implicit and materials[m, M_CONSOLIDATION] == 0.0
             stress, dynamic, consolidation, step_terms = _update_granular(
                 materials, m, vol, kin, (vol0[k], mass[k], sig_consolidation_r[k], sig_consolidation_t[k]), dt,
-                implicit_now, stiffness_implicit and materials[m, M_CONSOLIDATION] == 0.0)
+                implicit_now, elastic_implicit)
             sig_r[k], sig_t[k] = stress
             sig_dynamic_r[k], sig_dynamic_t[k], mu[k] = dynamic
-            consolidated, active, c2, visc_a, q, visc_bagnold = step_terms
+            consolidated, active, c2, visc_a, q = step_terms
             if materials[m, M_CONSOLIDATION] != 0.0:
                 sig_consolidation_r[k], sig_consolidation_t[k] = consolidation[0], consolidation[1]
                 if consolidated:
@@ -1418,10 +1425,9 @@ def update_elements(materials, nodes, elements, work, ledger, settings, dt, impl
                 # consolidated (or about to be): the elastic branch is stiff, so
                 # a compression may be resolved over several steps
                 limit = stiff_volume_limit
-            if stiffness_implicit and materials[m, M_CONSOLIDATION] == 0.0:
-                # q and the elastic stress act in :func:`implicit_stiffness`, stable at any step
+            if elastic_implicit:
+                # the elastic stress acts in :func:`implicit_stiffness`, stable at any step (q too: not in visc_a)
                 c2 = 0.0
-                visc_a = visc_bagnold
         q_now[k] = q
         vol_now[k] = vol
         step_length[k] = thickness

@@ -239,7 +239,6 @@ def advance_planar_slug(materials, nodes, elements, bodies, gauges, records, wor
     t_bin = settings[K.S_T_BIN]
     t_resolve = settings[K.S_T_RESOLVE]
     dt_max = settings[K.S_DT_MAX]
-    target = records.wall[K.W_TARGET] > 0.0
     n_bins = records.front_bins.shape[1]
     constants = (alpha, beta, kappa, inv_kappa, prefactor, g_crit, root_cube_crit, volume_limit,
                  settings[K.S_STIFF_VOLUME_FRACTION] * volume_limit, K.transient_step_floor(settings[K.S_DT_MIN], cfl))
@@ -353,10 +352,7 @@ def advance_planar_slug(materials, nodes, elements, bodies, gauges, records, wor
             else:
                 v_solved = v_held
                 v[wn] = v_held - reaction * dt_avg / mass[wn]
-        if target:
-            K._apply_target_contact(nodes, records, work, ledger, settings, t, dt)
-        else:
-            K._apply_wall_contact(nodes, records, work, ledger, settings, t, dt)
+        K.apply_face_contact(nodes, records, work, ledger, settings, t, dt)
         # --- backward: the back substitution, the Bagnold work (kernel.book_implicit_bagnold_work), the moves
         bagnold_work = 0.0
         v_next = v_solved  # the back substitution runs on the solve's value of the wall node

@@ -36,3 +36,31 @@ def test_the_charge_bench_times_the_wet_shell_with_the_implicit_stiffness_too(me
     assert implicit["settings"].implicit_stiffness and implicit["settings"].merge_dt == 1e-7
     assert {k: v for k, v in implicit.items() if k != "settings"} == {k: v for k, v in explicit.items()
                                                                        if k != "settings"}
+
+
+def test_the_explicit_comparison_times_the_level_each_solver_needs(capsys):
+    """``bench explicit`` on one dense case and a three-level ladder: each solver's cost is the median of its
+    repeats at the cheapest level within 0.2 % of the explicit loop's extrapolated value (the dense e = 0.9
+    slug at 500 m/s: both solvers within it on 30 elements, measured +0.039 % and +0.027 %), so the row is
+    flagged as on the coarsest mesh; steps and ns per step are those of the timed runs."""
+    from sandsim.quality import naive_slug, timing
+
+    case = (0.6, 0.9, 500.0)
+    assert timing.explicit_comparison(3, cases=[case], levels=(30, 60, 120)) == 0
+    out = capsys.readouterr().out
+    assert "| 0.6 / 0.9 / 500 | 30," in out and "(coarsest mesh)" in out and "median ratio" in out
+    (row,) = naive_slug.compare([case], levels=(30, 60, 120), repeats=3, log=None)
+    assert row["naive_n"] == 30 and row["kernel_n"] == 30 and row["coarsest"] and not row["bound"]
+    assert row["naive_steps"] == row["naive"][0]["n_steps"] and row["kernel_steps"] == row["kernel"][0]["n_steps"]
+    assert row["speedup"] == pytest.approx(row["naive_cost_s"] / row["kernel_cost_s"])
+    assert row["kernel_ns_per_step"] == pytest.approx(row["kernel_cost_s"] / row["kernel_steps"] * 1e9)
+
+
+def test_the_explicit_comparison_refuses_options_it_does_not_take():
+    from sandsim.quality import naive_slug, timing
+
+    for argv in (["explicit", "--mesh", "paper"], ["explicit", "--baseline", "."]):
+        with pytest.raises(SystemExit):
+            timing.main(argv)
+    with pytest.raises(ValueError, match="repeats=0"):
+        naive_slug.compare([(0.6, 0.01, 500.0)], repeats=0, log=None)

@@ -161,37 +161,58 @@ def run_naive_slug(rho_init=0.1, e=0.9, v0=500.0, n_elements=120, cfl=0.5, mass_
 
 
 def _cost_at(ladder, levels, reference, tolerance):
-    """(solver time, elements) of the cheapest level within ``tolerance`` of ``reference``, else (NaN, None)."""
-    for n, r in zip(levels, ladder):
+    """(index, elements) of the cheapest level within ``tolerance`` of ``reference``, else (None, None)."""
+    for i, (n, r) in enumerate(zip(levels, ladder)):
         if abs(r["I_ratio"] / reference - 1.0) <= tolerance:
-            return r["wall_time_s"], n
-    return float("nan"), None
+            return i, n
+    return None, None
 
 
 SPEED_CASES = tuple((r, e, v) for r in (0.1, 0.6) for e in (0.9, 0.01) for v in (100.0, 500.0, 1000.0))
 """The twelve section 4 cases (ρ̄_init, e, v0)."""
 
 
-def compare(cases=SPEED_CASES, levels=(30, 60, 120, 240, 480), tolerance=2e-3, log=print):
+def _run_kernel(rho_init, e, v0, n_elements):
+    from .. import run_slug
+
+    ds = run_slug(rho_init, e, v0, n_elements=n_elements, record_profiles=False)
+    return dict(I_ratio=float(ds.I_ratio), wall_time_s=float(ds.attrs["wall_time_s"]),
+                n_steps=int(ds.attrs["n_steps"]))
+
+
+def _median_cost(run, args, repeats):
+    """The median loop time of ``repeats`` warm runs ``run(*args)`` (a dict with ``wall_time_s``) and the last
+    run's dict."""
+    times = []
+    for _ in range(repeats):
+        result = run(*args)
+        times.append(result["wall_time_s"])
+    times.sort()
+    mid = len(times) // 2
+    median = times[mid] if len(times) % 2 else 0.5 * (times[mid - 1] + times[mid])
+    return median, result
+
+
+def compare(cases=SPEED_CASES, levels=(30, 60, 120, 240, 480), tolerance=2e-3, repeats=1, log=print):
     """The kernel (``sandsim.run_slug`` at its default CFL) and the explicit loop on the same mesh ladder.
 
     The reference of each case is the explicit loop's finest level, extrapolated (Richardson, from the three
-    finest levels, when they converge monotonically).  Per solver, the cost of ``tolerance`` is the solver
-    time of the cheapest level whose |I_t/I_0 - reference| / reference is within it.  Returns one dict per
-    case with both ladders and ``speedup`` = explicit cost / kernel cost at the tolerance; where only the
-    kernel gets there, ``speedup`` is the lower bound explicit finest-level time / kernel cost and
-    ``bound`` is True; NaN where the kernel does not get there.
+    finest levels, when they converge monotonically).  Per solver, the cost of ``tolerance`` is the loop time
+    (compilation excluded) of the cheapest level whose |I_t/I_0 - reference| / reference is within it: the
+    median of ``repeats`` warm runs of that level (the ladder itself is run once).  Returns one dict per case
+    with both ladders and ``speedup`` = explicit cost / kernel cost at the tolerance; where only the kernel
+    gets there, ``speedup`` is the lower bound explicit finest-level time / kernel cost and ``bound`` is
+    True; NaN where the kernel does not get there.  ``coarsest`` is True where both solvers get there on the
+    ladder's first level: the ratio is then one of costs per step and step counts on a mesh both resolve,
+    not of resolution, and a coarser first level would lower it.  Each row also gives the steps and the ns
+    per step of both solvers at their levels.
     """
-    from .. import run_slug
-
+    if int(repeats) != repeats or repeats < 1:
+        raise ValueError(f"repeats={repeats!r} must be an integer >= 1")
     rows = []
     for rho_init, e, v0 in cases:
         naive = [run_naive_slug(rho_init, e, v0, n_elements=n) for n in levels]
-        kernel = []
-        for n in levels:
-            ds = run_slug(rho_init, e, v0, n_elements=n, record_profiles=False)
-            kernel.append(dict(I_ratio=float(ds.I_ratio), wall_time_s=float(ds.attrs["wall_time_s"]),
-                               n_steps=int(ds.attrs["n_steps"])))
+        kernel = [_run_kernel(rho_init, e, v0, n) for n in levels]
         f1, f2, f3 = (r["I_ratio"] for r in naive[-3:])
         reference = f3
         if (f2 - f1) * (f3 - f2) > 0.0 and abs(f3 - f2) < abs(f2 - f1):
@@ -199,24 +220,35 @@ def compare(cases=SPEED_CASES, levels=(30, 60, 120, 240, 480), tolerance=2e-3, l
             order = math.log(ratio) / math.log(2.0)
             reference = f3 + (f3 - f2) / (2.0 ** order - 1.0)
 
-        (t_naive, n_naive), (t_kernel, n_kernel) = (_cost_at(ladder, levels, reference, tolerance)
-                                                    for ladder in (naive, kernel))
+        i_naive, n_naive = _cost_at(naive, levels, reference, tolerance)
+        i_kernel, n_kernel = _cost_at(kernel, levels, reference, tolerance)
         bound = bool(n_kernel and not n_naive)
-        if n_naive and n_kernel:
-            speedup = t_naive / t_kernel
-        elif bound:
-            speedup = naive[-1]["wall_time_s"] / t_kernel
-        else:
-            speedup = float("nan")
+        t_naive = t_kernel = float("nan")
+        steps_naive = steps_kernel = None
+        if n_kernel:
+            t_kernel, last = ((kernel[i_kernel]["wall_time_s"], kernel[i_kernel]) if repeats == 1 else
+                              _median_cost(_run_kernel, (rho_init, e, v0, n_kernel), repeats))
+            steps_kernel = last["n_steps"]
+        i_timed = i_naive if n_naive else (len(levels) - 1 if bound else None)
+        if i_timed is not None:
+            t_naive, last = ((naive[i_timed]["wall_time_s"], naive[i_timed]) if repeats == 1 else
+                             _median_cost(run_naive_slug, (rho_init, e, v0, levels[i_timed]), repeats))
+            steps_naive = last["n_steps"]
+        speedup = t_naive / t_kernel if n_kernel else float("nan")
         row = dict(case=(rho_init, e, v0), reference=reference, naive=naive, kernel=kernel,
-                   naive_cost_s=t_naive, naive_n=n_naive, kernel_cost_s=t_kernel, kernel_n=n_kernel,
-                   speedup=speedup, bound=bound)
+                   naive_cost_s=t_naive if n_naive else float("nan"), naive_n=n_naive, naive_steps=steps_naive,
+                   kernel_cost_s=t_kernel, kernel_n=n_kernel, kernel_steps=steps_kernel,
+                   naive_ns_per_step=t_naive / steps_naive * 1e9 if steps_naive else float("nan"),
+                   kernel_ns_per_step=t_kernel / steps_kernel * 1e9 if steps_kernel else float("nan"),
+                   speedup=speedup, bound=bound, coarsest=bool(n_naive == levels[0] and n_kernel == levels[0]),
+                   repeats=int(repeats))
         rows.append(row)
         if log is not None:
             log(f"rho_init={rho_init:g} e={e:g} v0={v0:g}: reference I_t/I_0 {reference:.6f}; within "
-                f"{tolerance:.1%}: explicit loop {n_naive} el. {t_naive:.4f} s, kernel {n_kernel} el. "
-                f"{t_kernel:.4f} s, ratio {'>' if bound else ''}{speedup:.2f}; kernel at {levels[-1]}: "
-                f"{kernel[-1]['I_ratio'] / reference - 1.0:+.2e}")
+                f"{tolerance:.1%}: explicit loop {n_naive} el. {t_naive:.4f} s ({steps_naive} steps), kernel "
+                f"{n_kernel} el. {t_kernel:.4f} s ({steps_kernel} steps), ratio {'>' if bound else ''}"
+                f"{speedup:.2f}{' (both on the coarsest level)' if row['coarsest'] else ''}; kernel at "
+                f"{levels[-1]}: {kernel[-1]['I_ratio'] / reference - 1.0:+.2e}")
     if log is not None:
         log(f"median ratio over the cases where the kernel gets within {tolerance:.1%}: {median_speedup(rows):.2f}")
     return rows

@@ -5,6 +5,7 @@ Usage::
     export NUMBA_CACHE_DIR="$PWD/.numba_cache"
     python -m sandsim.bench slug [--mesh paper|default] [--repeats 5] [--json out.json]
     python -m sandsim.bench charge [--mesh paper|default] [--repeats 3] [--json out.json]
+    python -m sandsim.bench explicit [--repeats 5] [--json out.json]
 
 ``slug`` times the twelve section 4 reference cases (ρ̄_init ∈ {0.1, 0.6} ×
 e ∈ {0.9, 0.01} × v0 ∈ {100, 500, 1000} m s-1).  ``charge`` times the
@@ -17,6 +18,14 @@ work-precision study chose for 1 % accuracy (slug 480 elements at CFL 0.5;
 dry 25 + 400 with viscosity (0.1, 1.0), wet 100 + 600; bare 400 gas + 0.55 mm air).  A fourth
 charge case is the wet shell with ``SolverSettings(merge_dt=1e-7, implicit_stiffness=True)`` on the same
 mesh.
+
+``explicit`` sets the kernel against the independent explicit loop of
+:mod:`sandsim.quality.naive_slug` on the twelve slug cases at equal accuracy
+of I_t/I_0 (:func:`~sandsim.quality.naive_slug.compare`: each solver on the
+cheapest mesh of 30-480 elements within 0.2 % of the converged value, that
+mesh timed ``--repeats`` times, the median): per case both meshes, steps, the
+ns per step, the ratio, and whether both solvers got there on the ladder's
+coarsest mesh, where the ratio is one of costs per step.
 
 Procedure: one warm-up call first, timed and reported separately (it includes
 the numba JIT compilation, or loading the compiled code from the cache), then
@@ -317,15 +326,54 @@ def print_table(results, summary, machine, out=sys.stdout):
     print(f"numba cache:  {machine['numba_cache_dir']}", file=out)
 
 
+def explicit_comparison(repeats, json_path=None, cases=None, levels=None, out=None):
+    """The kernel against the explicit loop (:func:`~sandsim.quality.naive_slug.compare`), as a table
+    (on ``out``, default standard output)."""
+    from . import naive_slug
+
+    def log(text=""):
+        print(text, file=out or sys.stdout, flush=True)
+
+    cases = naive_slug.SPEED_CASES if cases is None else cases
+    levels = (30, 60, 120, 240, 480) if levels is None else levels
+    log(f"sandsim bench explicit: {len(cases)} slug cases, the kernel against the explicit loop at I_t/I_0 within "
+        f"0.2 %, meshes {', '.join(map(str, levels))}; the chosen mesh of each timed {repeats}× (median)")
+    rows = naive_slug.compare(cases, levels=levels, repeats=repeats, log=None)
+    log()
+    log("| case (rho_init / e / v0) | explicit loop: elements, steps, ms, ns/step | kernel: elements, steps, ms, "
+        "ns/step | ratio |")
+    log("| --- | --- | --- | --- |")
+    for r in rows:
+        rho_init, e, v0 = r["case"]
+        n_naive = r["naive_n"] if r["naive_n"] else f">{levels[-1]}"
+        note = " (coarsest mesh)" if r["coarsest"] else (" (lower bound)" if r["bound"] else "")
+        log(f"| {rho_init:g} / {e:g} / {v0:g} | {n_naive}, {r['naive_steps']}, {r['naive_cost_s'] * 1e3:.3g}, "
+            f"{r['naive_ns_per_step']:.0f} | {r['kernel_n']}, {r['kernel_steps']}, {r['kernel_cost_s'] * 1e3:.3g}, "
+            f"{r['kernel_ns_per_step']:.0f} | {r['speedup']:.3g}{note} |")
+    median = naive_slug.median_speedup(rows)
+    log()
+    log(f"median ratio {median:.2f} over {len(rows)} cases ({sum(r['coarsest'] for r in rows)} on the coarsest "
+        f"mesh for both solvers)")
+    if json_path:
+        with open(json_path, "w") as fh:
+            json.dump(dict(scene="explicit", machine=machine_info(), repeats=repeats, levels=list(levels),
+                           median_speedup=median, cases=rows), fh, indent=2, default=str)
+        log(f"timings written to {json_path}")
+    return 0
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(
         prog="python -m sandsim.bench",
         description="Time the sandsim solver on the paper's reference cases (no assertions).",
         epilog="Set NUMBA_CACHE_DIR to a writable folder so that compiled kernels are reused.",
     )
-    parser.add_argument("scene", choices=("slug", "charge"), help="which reference set to time")
-    parser.add_argument("--mesh", choices=("paper", "default"), default="paper",
-                        help="the paper's meshes (where the speed targets are stated; default) or the library defaults")
+    parser.add_argument("scene", choices=("slug", "charge", "explicit"),
+                        help="which reference set to time; explicit: the slug against the explicit loop at equal "
+                             "accuracy")
+    parser.add_argument("--mesh", choices=("paper", "default"), default=None,
+                        help="the paper's meshes (where the speed targets are stated; default) or the library "
+                             "defaults (slug and charge)")
     parser.add_argument("--repeats", type=int, default=None,
                         help=f"warm repeats per case, >= {MIN_REPEATS} (default: 5 for slug, 3 for charge)")
     parser.add_argument("--json", metavar="PATH", default=None, help="also write all timings to this JSON file")
@@ -333,9 +381,14 @@ def main(argv=None):
                         help="also time the sandsim package in DIR (another commit's checkout), interleaved in this "
                              "process, and report the ratios")
     args = parser.parse_args(argv)
-    repeats = args.repeats if args.repeats is not None else (5 if args.scene == "slug" else 3)
+    repeats = args.repeats if args.repeats is not None else (3 if args.scene == "charge" else 5)
     if repeats < MIN_REPEATS:
         parser.error(f"--repeats must be >= {MIN_REPEATS}")
+    if args.scene == "explicit":
+        if args.mesh is not None or args.baseline:
+            parser.error("explicit takes neither --mesh (it runs its own mesh ladder) nor --baseline")
+        return explicit_comparison(repeats, args.json)
+    args.mesh = args.mesh or "paper"
 
     if args.scene == "slug":
         from .. import run_slug as run

@@ -1,6 +1,7 @@
 """Dataset provenance and atomic netCDF writing."""
 
 import datetime as _dt
+import functools
 import hashlib
 import json
 import os
@@ -18,13 +19,17 @@ PAPER_REFERENCE = (
 )
 
 
+@functools.cache
 def git_commit():
     """The git commit of the sandsim sources in use.
 
-    In a git checkout of sandsim (an editable install), its current HEAD
-    (12 hex digits, ``+dirty`` with uncommitted changes to tracked files);
-    otherwise the commit the installed package was built from (written at
-    build time, :data:`sandsim._version.BUILD_COMMIT`), or "unknown".
+    In a git checkout of sandsim (an editable install), its HEAD (12 hex
+    digits, ``+dirty`` with uncommitted changes to tracked files) when the
+    process first asks; otherwise the commit the installed package was built
+    from (written at build time, :data:`sandsim._version.BUILD_COMMIT`), or
+    "unknown".  Read once per process: it takes three git calls (about 7 ms,
+    a sixth of a default slug run), and a process runs the code it imported,
+    whatever the checkout becomes later.
     """
     here = Path(__file__).resolve().parent
     try:

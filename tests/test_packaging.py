@@ -31,11 +31,37 @@ def test_git_commit_in_the_checkout_and_without_git(monkeypatch):
     head = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short=12", "HEAD"], capture_output=True,
                           text=True)
     if head.returncode == 0:
+        io.git_commit.cache_clear()
         assert io.git_commit().removesuffix("+dirty") == head.stdout.strip()
 
     def no_git(*args, **kwargs):
         raise FileNotFoundError("git")
 
     monkeypatch.setattr(io.subprocess, "run", no_git)
-    assert io.git_commit() == _version.BUILD_COMMIT  # a wheel install: the commit it was built from
-    assert f"(git {_version.BUILD_COMMIT})" in io.provenance_attrs("t")["source"]
+    io.git_commit.cache_clear()
+    try:
+        assert io.git_commit() == _version.BUILD_COMMIT  # a wheel install: the commit it was built from
+        assert f"(git {_version.BUILD_COMMIT})" in io.provenance_attrs("t")["source"]
+    finally:
+        io.git_commit.cache_clear()
+
+
+def test_git_commit_is_read_once_per_process(monkeypatch):
+    """Every dataset records the commit, but git runs only for the first: later datasets of the process
+    (a study chunk writes dozens) take the same value without three more git calls each."""
+    calls = []
+    real_run = io.subprocess.run
+
+    def counting_run(*args, **kwargs):
+        calls.append(args[0])
+        return real_run(*args, **kwargs)
+
+    io.git_commit.cache_clear()
+    monkeypatch.setattr(io.subprocess, "run", counting_run)
+    try:
+        first = io.git_commit()
+        n_first = len(calls)
+        assert io.provenance_attrs("a")["source"] == io.provenance_attrs("b")["source"]
+        assert io.git_commit() == first and len(calls) == n_first
+    finally:
+        io.git_commit.cache_clear()

@@ -9,6 +9,7 @@ import pytest
 import sandsim
 from sandsim.reference import kingery_bulmash
 from sandsim.scenes.charge import DEFAULT_MESH
+from sandsim.solver.integrate import SolverSettings
 
 STANDOFFS = (0.1, 0.3, 0.9)
 
@@ -124,6 +125,7 @@ def test_default_meshes_are_the_scene_defaults(runs):
         assert ds.attrs["n_elements_gas"] == mesh.n_elements_gas
         assert ds.attrs["n_elements_sand"] == mesh.n_elements_sand
         assert ds.attrs["merge_dt"] == pytest.approx(mesh.merge_dt)
+        assert ds.attrs["cfl"] == mesh.cfl
         assert ds.attrs["viscosity_sand_linear"] == mesh.sand_viscosity.linear
         assert ds.attrs["viscosity_gas_quadratic"] == mesh.gas_viscosity.quadratic
     r_far = runs["bare"].gauge_radius.values.max()
@@ -157,6 +159,30 @@ def test_shell_defaults_against_the_converged_ladder(shell):
             assert abs(ref[name]["finest_minus_estimate_rel"][0]) > 0.05
             assert ds[name].values[0] < ref["levels"][-1][name][0]
             error = error[1:]
+        assert np.all(np.abs(error) < 0.01), (name, error)
+
+
+WET_NEIGHBOURS = [dict(n_elements_gas=80), dict(n_elements_gas=120), dict(n_elements_sand=600),
+                  dict(n_elements_sand=800), dict(merge_dt=2e-8), dict(merge_dt=2.5e-8), dict(cfl=0.8), dict(cfl=1.0)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("change", WET_NEIGHBOURS, ids=lambda c: "_".join(f"{k}{v:g}" for k, v in c.items()))
+def test_the_wet_default_is_not_a_lucky_point(change):
+    """The wet shell's neighbours in each of its four settings (20 gas and 100 sand elements, 0.25e-8 s of
+    merge floor, 0.1-0.2 of CFL away from 100 + 700, 2.25e-8 s, CFL 0.9) hold t_a, I_s and peak p_d within
+    1 % of the converged ladder at all six stand-offs too (measured: 0.69-0.97 %, the largest peak p_d at
+    0.1 m), so the default is inside a region that holds 1 %, not a point of its scatter."""
+    ref = json.loads((Path(__file__).parent / "data" / "wet_ladder_reference.json").read_text())
+    mesh = DEFAULT_MESH["wet"]
+    kwargs = dict(n_elements_gas=mesh.n_elements_gas, n_elements_sand=mesh.n_elements_sand)
+    settings = dict(merge_dt=mesh.merge_dt, cfl=mesh.cfl)
+    for key, value in change.items():
+        (settings if key in settings else kwargs)[key] = value
+    ds = sandsim.run_charge(shell="wet", standoffs=LADDER_STANDOFFS, n_snapshots=0, **kwargs,
+                            settings=SolverSettings(**settings))
+    for name in ("t_arrival", "I_s", "p_d_peak"):
+        error = ds[name].values / np.asarray(ref[name]["estimate"]) - 1.0
         assert np.all(np.abs(error) < 0.01), (name, error)
 
 

@@ -135,10 +135,10 @@ def test_sand_leaving_the_implicit_set():
 
 def test_wet_shell_against_the_converged_ladder():
     """At the default mesh with merge floor 1e-7 s, t_a, I_s and peak p_d within 1 % of the Richardson estimate
-    of the explicit solver's ladder at all six stand-offs (measured: largest 0.81 %),
-    in under a quarter of the steps of the explicit ladder's middle level, 200 + 800 elements (40 353 against
-    242 817 when written; the explicit default at 100 + 600 takes 228 823); the energy
-    balance closes to 1e-3 (2.7e-4), the implicit update's numerical damping booked."""
+    of the explicit solver's ladder at all six stand-offs (measured: largest 0.70 % at 100 + 700; 0.81 % on the
+    former 100 + 600), in under a quarter of the steps of the explicit ladder's middle level, 200 + 800 elements
+    (38 520 against 242 817; the explicit default at 100 + 700, CFL 0.9, takes 99 645); the energy balance
+    closes to 1e-3 (3.5e-4), the implicit update's numerical damping booked."""
     ref = json.loads((Path(__file__).parent / "data" / "wet_ladder_reference.json").read_text())
     assert ref["standoffs"] == list(LADDER_STANDOFFS)
     ds = sandsim.run_charge(shell="wet", standoffs=LADDER_STANDOFFS, n_snapshots=0, settings=IMPLICIT)

@@ -76,7 +76,7 @@ SCENES = ("slug", "dry", "wet", "bare")
 
 # baselines: the paper's meshes (slug 120 elements at CFL 0.5; charges 100 gas +
 # 400 sand elements or ~1 mm air, merge floor 2e-8 s), which are cheaper than the library
-# defaults but for the dry shell's (480 / CFL 0.5; dry 25 + 400, wet 100 + 600, bare 400 + 0.55 mm)
+# defaults but for the dry shell's (480 / CFL 0.5; dry 25 + 400, wet 100 + 700, bare 400 + 0.55 mm)
 # and lie inside the n_elements / n_factor axes that sweep the mesh anyway
 SLUG_BASE = dict(rho_init=0.1, e=0.9, v0=500.0)
 SLUG_KAPPA = 1.7e9

@@ -15,7 +15,7 @@ runs the paper's meshes, on which the speed targets are stated: slug 120
 elements at CFL 0.5; charges 100 gas + 400 sand elements, bare 1 mm air, merge
 floor 2e-8 s.  ``--mesh default`` runs the library defaults, which the
 work-precision study chose for 1 % accuracy (slug 480 elements at CFL 0.5;
-dry 25 + 400 with viscosity (0.1, 1.0), wet 100 + 600; bare 400 gas + 0.55 mm air).  A fourth
+dry 25 + 400 with viscosity (0.1, 1.0), wet 100 + 700 at CFL 0.9; bare 400 gas + 0.55 mm air).  A fourth
 charge case is the wet shell with ``SolverSettings(merge_dt=1e-7, implicit_stiffness=True)`` on the same
 mesh.
 

@@ -113,6 +113,7 @@ class ChargeMesh:
         (SolverSettings.merge_dt) at this mesh; a finer mesh divides it by
         its refinement factor, so that refining refines the solution instead
         of merging it back
+    cfl : safety factor on the stable step (SolverSettings.cfl)
     gas_viscosity, sand_viscosity : artificial viscosity of the gas and of the shell
     """
 
@@ -120,15 +121,22 @@ class ChargeMesh:
     n_elements_sand: int = 0
     air_spacing: float = math.nan
     merge_dt: float = PAPER_MERGE_DT
+    cfl: float = SolverSettings.cfl
     gas_viscosity: ArtificialViscosity = CHARGE_GAS_VISCOSITY
     sand_viscosity: ArtificialViscosity = CHARGE_SAND_VISCOSITY
 
+
+WET_CFL = 0.9
+"""The wet shell's CFL.  Its step is pinned at the merge floor (consolidated sand thins against the gas), and an
+element merges once CFL × its stable step falls below the floor: at a higher CFL the same step leaves thinner
+elements unmerged, so the same resolution costs fewer steps.  0.8-1.0 run stable and within 1 % at the default
+mesh (the explicit update's limit is the stable step itself, viscous terms included)."""
 
 DEFAULT_MESH = {
     "bare": ChargeMesh(n_elements_gas=400, air_spacing=0.55e-3, merge_dt=PAPER_MERGE_DT / 4.0),
     "dry": ChargeMesh(n_elements_gas=25, n_elements_sand=400, merge_dt=4e-8, gas_viscosity=LOW_CHARGE_VISCOSITY,
                       sand_viscosity=LOW_CHARGE_VISCOSITY),
-    "wet": ChargeMesh(n_elements_gas=100, n_elements_sand=600, merge_dt=1.0e-8),
+    "wet": ChargeMesh(n_elements_gas=100, n_elements_sand=700, merge_dt=2.25e-8, cfl=WET_CFL),
 }
 """Library defaults.  Dry: 25 gas + 400 sand elements, merge floor 4e-8 s and
 the halved viscosity (0.1, 1.0), the cheapest setting found with t_a, I_s and
@@ -139,12 +147,13 @@ peak p_d within 1 % of the Richardson estimate from 100 + 400, 200 + 800 and
 3e-8-5e-8 s).  The one exception is the peak p_d at 0.1 m, which converges at no
 affordable mesh (the ladder gives 170, 190, 202 MPa; 164 MPa here).  6.4 ×
 cheaper than the former 100 + 800 elements at 1.75e-8 s.  The arrival times are
-set by how far q smears the compaction front, hence the lower viscosity.  Wet: the
-work-precision study's choice, the cheapest tried mesh with every trusted
-quantity of interest within 0.95 % of the Richardson estimate
-(``workprecision.choose_defaults``: peak p_d 0.80 %); the paper's 100 + 400
-elements leave its peak p_d 1.5 % off, and no cheaper mesh, floor or viscosity
-tried keeps it within 1 % at its neighbours.  Bare: the cheapest tried mesh with p_so_peak, i_so and t_a within
+set by how far q smears the compaction front, hence the lower viscosity.  Wet: 100 gas + 700 sand elements,
+merge floor 2.25e-8 s at CFL 0.9 (``WET_CFL``), the cheapest setting found with t_a, I_s and peak p_d within 1 % of
+the Richardson estimate of the explicit ladder (``tests/data/wet_ladder_reference.json``) at all six stand-offs:
+largest error 0.90 % (peak p_d at 0.1 m), 0.69-0.97 % at its neighbours (80-120 gas, 600-800 sand, 2e-8-2.5e-8 s,
+CFL 0.8-1.0); 0.43 of the former 100 + 600 at 1e-8 s and CFL 0.5 (0.92 %), 99 645 steps against 228 823.  The
+peak p_d at 0.1 m, inside the initial shell, converges at an observed order of 0.7 on the ladder; on 500-600 sand
+elements it stays near 1 %.  Bare: the cheapest tried mesh with p_so_peak, i_so and t_a within
 1 % of an independent converged finite-volume solution at every default
 stand-off (``tests/data/bare_fv_reference.json``; at 400 gas elements and
 0.55 mm air the largest errors are 0.70 %, 0.86 % and 0.94 %; 300 gas
@@ -155,8 +164,8 @@ one divided by the refinement."""
 IMPLICIT_WET_MERGE_DT = 1e-7
 """The wet shell's merge floor [s] with ``SolverSettings.implicit_stiffness`` (its fast setting, at the paper and
 the default mesh): the step no longer follows the elastic limit, so the floor that keeps elements from thinning
-without bound is set against the Bagnold limit (at the default mesh 0.81 % from the converged ladder,
-``tests/test_implicit_stiffness.py``)."""
+without bound is set against the Bagnold limit (at the default mesh 0.70 % from the converged ladder, 0.81 % on
+the former 100 + 600, ``tests/test_implicit_stiffness.py``)."""
 
 
 def charge_radius(mass, density):
@@ -408,7 +417,8 @@ def _air_count_and_settings(shell, standoffs, charge_mass, tnt_density, shell_th
 
     Without ``settings`` the merge floor is ``DEFAULT_MESH[shell].merge_dt``
     divided by the refinement over the default mesh, so that refining
-    refines the solution instead of merging it back.
+    refines the solution instead of merging it back, and the CFL is
+    ``DEFAULT_MESH[shell].cfl``.
     """
     n_elements_gas, n_elements_sand, n_elements_air = counts
     default = DEFAULT_MESH[shell]
@@ -420,7 +430,7 @@ def _air_count_and_settings(shell, standoffs, charge_mass, tnt_density, shell_th
         refinement = max(n_elements_gas / default.n_elements_gas, n_elements_sand / default.n_elements_sand)
         n_elements_air = 0
     if settings is None:
-        settings = SolverSettings(merge_dt=default.merge_dt / refinement)
+        settings = SolverSettings(merge_dt=default.merge_dt / refinement, cfl=default.cfl)
     check_instance("settings", settings, SolverSettings, "a SolverSettings (or None)")
     if cfl is not None:
         settings = settings.replace(cfl=cfl)
@@ -480,7 +490,7 @@ def build_charge(
     shell_thickness : h [m] (0.12); for ``bare`` it only places the gauges
     rho_init, e : packing ρ̄_init and restitution e of the shell (sweepable)
     n_elements_gas, n_elements_sand : elements in the TNT and the shell
-        (default ``DEFAULT_MESH[shell]``: dry 25 + 400, wet 100 + 600, bare 400 gas;
+        (default ``DEFAULT_MESH[shell]``: dry 25 + 400, wet 100 + 700, bare 400 gas;
         the paper's mesh is 100 + 400)
     n_elements_air : air elements for ``bare`` (default: 0.55 mm spacing)
     gas_viscosity, sand_viscosity : :class:`ArtificialViscosity` coefficients (default

@@ -53,12 +53,14 @@ CASES = {
                                                   viscosity=dict(linear=0.2, quadratic=2.0))),
     "charge_bare": dict(scene="charge", kwargs=dict(shell="bare", standoffs=[0.1, 0.3], n_elements_gas=30,
                                                    n_elements_air=120, n_snapshots=200, t_end=BARE_T_END)),
-    # the merge floor and viscosity the stored data were made with (the dry defaults have since moved)
+    # the merge floors and viscosity the stored data were made with (the dry and wet defaults have since moved;
+    # a given merge floor runs at SolverSettings' CFL 0.5, as the stored data did)
     "charge_dry": dict(scene="charge", kwargs=dict(shell="dry", standoffs=[0.05, 0.1], n_elements_gas=20,
                                                   n_elements_sand=40, n_snapshots=200, t_end=SAND_T_END,
                                                   merge_dt=8.75e-8, viscosity=dict(linear=0.2, quadratic=2.0))),
     "charge_wet": dict(scene="charge", kwargs=dict(shell="wet", standoffs=[0.05, 0.1], n_elements_gas=20,
-                                                  n_elements_sand=40, n_snapshots=200, t_end=SAND_T_END)),
+                                                  n_elements_sand=40, n_snapshots=200, t_end=SAND_T_END,
+                                                  merge_dt=5e-8)),
     "sod": dict(scene="sod", kwargs=dict(n_elements=100)),
     "noh": dict(scene="noh", kwargs=dict(n_elements=100)),
 }

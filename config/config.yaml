@@ -24,7 +24,7 @@ charge:
   shells: [bare, dry, wet]
   standoffs: [0.1, 0.2, 0.3, 0.5, 0.7, 0.9]   # m, from the surface of the undeformed shell
   n_elements_gas: null     # null: the scene default per shell (dry 25, wet 100, bare 400)
-  n_elements_sand: null    # null: the scene default (dry 400, wet 600; the paper used 400)
+  n_elements_sand: null    # null: the scene default (dry 400, wet 700; the paper used 400)
   gamma: 1.4
   cfl: null               # null: the scene's default
   # engineering inputs: a list each (several values sweep it: a dim of charge.nc), null: the scene's default

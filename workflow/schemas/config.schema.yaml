@@ -167,7 +167,7 @@ properties:
         default: null
       n_elements_sand:
         description: >
-          Elements in the sand shell; null keeps the scene default (dry 400, wet 600, chosen for
+          Elements in the sand shell; null keeps the scene default (dry 400, wet 700, chosen for
           1 % accuracy; the paper used 400); in [2, 100000], the library's range.
         type: [integer, "null"]
         minimum: 2

@@ -56,6 +56,21 @@ def test_the_explicit_comparison_times_the_level_each_solver_needs(capsys):
     assert row["kernel_ns_per_step"] == pytest.approx(row["kernel_cost_s"] / row["kernel_steps"] * 1e9)
 
 
+def test_the_explicit_comparison_marks_a_case_the_kernel_does_not_resolve(capsys):
+    """The loose e = 0.01 slug at 100 m/s on 30-120 elements: neither solver within 0.2 % of the explicit
+    loop's extrapolated value (measured: both off by more than 1 % at 120 elements), so the row shows no cost
+    and no ratio, and the median skips it."""
+    from sandsim.quality import timing
+
+    timing.explicit_comparison(3, cases=[(0.1, 0.01, 100.0), (0.6, 0.9, 500.0)], levels=(30, 60, 120))
+    out = capsys.readouterr().out
+    assert "| 0.1 / 0.01 / 100 | >120, —, —, — | >120, —, —, — | — (the kernel does not get there) |" in out
+    assert "over 2 cases (1 on the coarsest mesh" in out
+    median = float(out.split("median ratio ")[1].split()[0])
+    row = out.split("| 0.6 / 0.9 / 500 |")[1].splitlines()[0]
+    assert median == pytest.approx(float(row.split("|")[-2].split()[0]), rel=1e-2)
+
+
 def test_the_explicit_comparison_refuses_options_it_does_not_take():
     from sandsim.quality import naive_slug, timing
 

@@ -202,7 +202,8 @@ def compare(cases=SPEED_CASES, levels=(30, 60, 120, 240, 480), tolerance=2e-3, r
     median of ``repeats`` warm runs of that level (the ladder itself is run once).  Returns one dict per case
     with both ladders and ``speedup`` = explicit cost / kernel cost at the tolerance; where only the kernel
     gets there, ``speedup`` is the lower bound explicit finest-level time / kernel cost and ``bound`` is
-    True; NaN where the kernel does not get there.  ``coarsest`` is True where both solvers get there on the
+    True (``naive_timed_s`` is the explicit time the ratio uses); NaN where the kernel does not get there.
+    ``coarsest`` is True where both solvers get there on the
     ladder's first level: the ratio is then one of costs per step and step counts on a mesh both resolve,
     not of resolution, and a coarser first level would lower it.  Each row also gives the steps and the ns
     per step of both solvers at their levels.
@@ -236,7 +237,8 @@ def compare(cases=SPEED_CASES, levels=(30, 60, 120, 240, 480), tolerance=2e-3, r
             steps_naive = last["n_steps"]
         speedup = t_naive / t_kernel if n_kernel else float("nan")
         row = dict(case=(rho_init, e, v0), reference=reference, naive=naive, kernel=kernel,
-                   naive_cost_s=t_naive if n_naive else float("nan"), naive_n=n_naive, naive_steps=steps_naive,
+                   naive_cost_s=t_naive if n_naive else float("nan"), naive_timed_s=t_naive, naive_n=n_naive,
+                   naive_steps=steps_naive,
                    kernel_cost_s=t_kernel, kernel_n=n_kernel, kernel_steps=steps_kernel,
                    naive_ns_per_step=t_naive / steps_naive * 1e9 if steps_naive else float("nan"),
                    kernel_ns_per_step=t_kernel / steps_kernel * 1e9 if steps_kernel else float("nan"),

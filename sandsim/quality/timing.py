@@ -343,13 +343,20 @@ def explicit_comparison(repeats, json_path=None, cases=None, levels=None, out=No
     log("| case (rho_init / e / v0) | explicit loop: elements, steps, ms, ns/step | kernel: elements, steps, ms, "
         "ns/step | ratio |")
     log("| --- | --- | --- | --- |")
+    def cells(n, steps, seconds, ns):
+        if steps is None:
+            return f"{n}, —, —, —"
+        return f"{n}, {steps}, {seconds * 1e3:.3g}, {ns:.0f}"
+
     for r in rows:
         rho_init, e, v0 = r["case"]
         n_naive = r["naive_n"] if r["naive_n"] else f">{levels[-1]}"
+        n_kernel = r["kernel_n"] if r["kernel_n"] else f">{levels[-1]}"
         note = " (coarsest mesh)" if r["coarsest"] else (" (lower bound)" if r["bound"] else "")
-        log(f"| {rho_init:g} / {e:g} / {v0:g} | {n_naive}, {r['naive_steps']}, {r['naive_cost_s'] * 1e3:.3g}, "
-            f"{r['naive_ns_per_step']:.0f} | {r['kernel_n']}, {r['kernel_steps']}, {r['kernel_cost_s'] * 1e3:.3g}, "
-            f"{r['kernel_ns_per_step']:.0f} | {r['speedup']:.3g}{note} |")
+        ratio = f"{r['speedup']:.3g}{note}" if r["speedup"] == r["speedup"] else "— (the kernel does not get there)"
+        log(f"| {rho_init:g} / {e:g} / {v0:g} | "
+            f"{cells(n_naive, r['naive_steps'], r['naive_timed_s'], r['naive_ns_per_step'])} | "
+            f"{cells(n_kernel, r['kernel_steps'], r['kernel_cost_s'], r['kernel_ns_per_step'])} | {ratio} |")
     median = naive_slug.median_speedup(rows)
     log()
     log(f"median ratio {median:.2f} over {len(rows)} cases ({sum(r['coarsest'] for r in rows)} on the coarsest "

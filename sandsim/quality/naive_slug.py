@@ -21,6 +21,7 @@ energy), or at ``t_max`` (an error).
 """
 
 import math
+import statistics
 import time
 
 import numpy as np
@@ -171,6 +172,9 @@ def _cost_at(ladder, levels, reference, tolerance):
 SPEED_CASES = tuple((r, e, v) for r in (0.1, 0.6) for e in (0.9, 0.01) for v in (100.0, 500.0, 1000.0))
 """The twelve section 4 cases (ρ̄_init, e, v0)."""
 
+SPEED_LEVELS = (30, 60, 120, 240, 480)
+"""The mesh ladder of :func:`compare` [elements]."""
+
 
 def _run_kernel(rho_init, e, v0, n_elements):
     from .. import run_slug
@@ -187,13 +191,10 @@ def _median_cost(run, args, repeats):
     for _ in range(repeats):
         result = run(*args)
         times.append(result["wall_time_s"])
-    times.sort()
-    mid = len(times) // 2
-    median = times[mid] if len(times) % 2 else 0.5 * (times[mid - 1] + times[mid])
-    return median, result
+    return statistics.median(times), result
 
 
-def compare(cases=SPEED_CASES, levels=(30, 60, 120, 240, 480), tolerance=2e-3, repeats=1, log=print):
+def compare(cases=SPEED_CASES, levels=SPEED_LEVELS, tolerance=2e-3, repeats=1, log=print):
     """The kernel (``sandsim.run_slug`` at its default CFL) and the explicit loop on the same mesh ladder.
 
     The reference of each case is the explicit loop's finest level, extrapolated (Richardson, from the three
@@ -258,8 +259,5 @@ def compare(cases=SPEED_CASES, levels=(30, 60, 120, 240, 480), tolerance=2e-3, r
 
 def median_speedup(rows):
     """The median ``speedup`` over the rows where it is defined (lower bounds counted at their value)."""
-    values = sorted(r["speedup"] for r in rows if r["speedup"] == r["speedup"])
-    if not values:
-        return float("nan")
-    mid = len(values) // 2
-    return values[mid] if len(values) % 2 else 0.5 * (values[mid - 1] + values[mid])
+    values = [r["speedup"] for r in rows if r["speedup"] == r["speedup"]]
+    return statistics.median(values) if values else float("nan")

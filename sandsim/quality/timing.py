@@ -335,7 +335,7 @@ def explicit_comparison(repeats, json_path=None, cases=None, levels=None, out=No
         print(text, file=out or sys.stdout, flush=True)
 
     cases = naive_slug.SPEED_CASES if cases is None else cases
-    levels = (30, 60, 120, 240, 480) if levels is None else levels
+    levels = naive_slug.SPEED_LEVELS if levels is None else levels
     log(f"sandsim bench explicit: {len(cases)} slug cases, the kernel against the explicit loop at I_t/I_0 within "
         f"0.2 %, meshes {', '.join(map(str, levels))}; the chosen mesh of each timed {repeats}× (median)")
     rows = naive_slug.compare(cases, levels=levels, repeats=repeats, log=None)
